@@ -102,8 +102,19 @@ def _cmd_ensemble(args) -> int:
         return 2
     out = Path(args.out)
     try:
+        dask_opts = {}
+        if args.scheduler == "dask":
+            dask_opts = dict(address=args.address, cpu_threads=args.worker_threads)
+            if args.address is None:
+                dask_opts["n_workers"] = args.workers
+        elif args.address or args.workers or args.worker_threads:
+            print("error: --address/--workers/--worker-threads need --scheduler dask", file=sys.stderr)
+            return 2
         res = run_ensemble(spec.study, arch=args.arch, out_dir=out, resume=args.resume,
-                           progress=not args.quiet)
+                           progress=not args.quiet, scheduler=args.scheduler, **dask_opts)
+    except ImportError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
     except (FileExistsError, ValueError) as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
@@ -111,6 +122,12 @@ def _cmd_ensemble(args) -> int:
     s = res.summary
     print(f"{spec.study.name}: {len(s)} instances, {int((s['status'] == 'finished').sum())} finished, "
           f"{int((s['status'] == 'failed').sum())} failed; wall {res.wall_time:.1f} s")
+    ran = res.shards[~res.shards["from_checkpoint"]] if len(res.shards) else res.shards
+    if len(ran):
+        print(f"  {len(ran)} shards run on {ran['worker'].nunique()} process(es): wall per shard "
+              f"{ran['wall_s'].mean():.2f} s (min {ran['wall_s'].min():.2f}, max {ran['wall_s'].max():.2f}), "
+              f"of which set-up/compile {ran['setup_s'].mean():.2f} s; {ran['wall_s'].sum() / ran['instances'].sum():.4f} "
+              f"s per instance; table: {out / 'shards.csv'}")
     for f in files:
         print(f"  wrote {f}")
     return 0
@@ -212,7 +229,12 @@ def build_parser() -> argparse.ArgumentParser:
     e.add_argument("--out", default="out/study", help="output directory (also holds the checkpoints)")
     e.add_argument("--resume", action="store_true", help="continue an interrupted study from its checkpoints")
     e.add_argument("--quick", action="store_true", help="the study's small [quick] variant")
-    e.add_argument("--arch", default="cpu")
+    e.add_argument("--arch", default=None, help="Taichi arch (default: the study's arch, else cpu)")
+    e.add_argument("--scheduler", choices=("local", "dask"), default="local",
+                   help="local: shards one after another here; dask: shards as Dask tasks")
+    e.add_argument("--address", help="Dask scheduler, tcp://HOST:PORT (default: start a LocalCluster)")
+    e.add_argument("--workers", type=int, help="LocalCluster worker processes (default: one per core)")
+    e.add_argument("--worker-threads", type=int, help="Taichi CPU threads per Dask worker")
     e.add_argument("--quiet", action="store_true")
     e.set_defaults(func=_cmd_ensemble)
     pp = sub.add_parser("paper", help="all nine models as one batch: the paper's Figs 4–20 and claims")

@@ -25,7 +25,7 @@ from .params import InstanceParams, preset
 from .params.table import MODEL_COLUMN, instances_from_table
 from .results import read_parquet_metadata, write_parquet
 
-__all__ = ["EnsembleStudy", "EnsembleResult", "run_ensemble"]
+__all__ = ["EnsembleStudy", "EnsembleResult", "Shard", "run_ensemble", "run_shard", "plan_study"]
 
 
 @dataclass
@@ -43,6 +43,7 @@ class EnsembleStudy:
         settle_time, attitude_threshold, settle_by: metric settings (tables.instance_metrics).
         seed: the sampler's seed (recorded in the metadata).
         name, source: study name and the text of its study file (metadata).
+        arch: Taichi arch the shards run on (``cpu``, ``cuda``…; not part of the fingerprint).
     """
     params: pd.DataFrame
     base: str | InstanceParams = "III"
@@ -58,6 +59,7 @@ class EnsembleStudy:
     seed: int | None = None
     name: str = "study"
     source: str = ""
+    arch: str = "cpu"
 
     def instances(self) -> list[InstanceParams]:
         base = preset(self.base) if isinstance(self.base, str) else self.base
@@ -84,6 +86,7 @@ class EnsembleResult:
     wear_profiles: pd.DataFrame
     metadata: dict
     wall_time: float = 0.0
+    shards: pd.DataFrame = field(default_factory=pd.DataFrame)
 
     def save(self, out_dir) -> dict[str, Path]:
         out = Path(out_dir)
@@ -93,6 +96,9 @@ class EnsembleResult:
         if len(self.wear_profiles):
             files["wear_profiles"] = write_parquet(self.wear_profiles, out / "wear_profiles.parquet",
                                                    self.metadata)
+        if len(self.shards):
+            self.shards.to_csv(out / "shards.csv", index=False)
+            files["shards"] = out / "shards.csv"
         return files
 
 
@@ -103,10 +109,28 @@ def _chunk_paths(out: Path, k: int) -> dict[str, Path]:
             "wear": base.with_name(base.name + "_wear.parquet")}
 
 
-def _run_chunk(study: EnsembleStudy, params: list[InstanceParams], first: int, arch: str,
-               progress: bool):
+@dataclass
+class Shard:
+    """One chunk of a study as it comes back from whoever ran it (this process or a Dask
+    worker): its tables and how long it took."""
+    index: int
+    first: int
+    count: int
+    summary: pd.DataFrame
+    timeseries: pd.DataFrame | None
+    wear: pd.DataFrame | None
+    wall_s: float = 0.0          # the whole shard, engine set-up and compilation included
+    sim_wall_s: float = 0.0      # integration only (SimulationResult.wall_time)
+    worker: str = "local"
+    from_checkpoint: bool = False
+
+
+def run_shard(study: EnsembleStudy, params: list[InstanceParams], index: int, first: int, arch: str,
+              progress: bool = False, worker: str = "local") -> Shard:
+    """Simulate one chunk and reduce it to the study's tables (instance numbers global)."""
     from .runner import simulate
     from .tables import instance_metrics
+    t0 = time.perf_counter()
     res = simulate(params, t_end=study.t_end, output_dt=study.output_dt, arch=arch, progress=progress,
                    names=[str(study.base) if not isinstance(study.base, InstanceParams) else "custom"] * len(params))
     summ = res.summary
@@ -126,18 +150,66 @@ def _run_chunk(study: EnsembleStudy, params: list[InstanceParams], first: int, a
     wear = res.wear_profiles.copy()
     if len(wear):
         wear["instance"] += first
-    return summ, long, wear, res.wall_time
+    return Shard(index, first, len(params), summ, long, wear, wall_s=time.perf_counter() - t0,
+                 sim_wall_s=res.wall_time, worker=worker)
 
 
-def run_ensemble(study: EnsembleStudy, *, arch: str = "cpu", out_dir=None, resume: bool = False,
-                 progress: bool = True, stream=None) -> EnsembleResult:
-    """Run a study; see the module docstring for checkpointing and failure handling."""
+@dataclass
+class StudyPlan:
+    """What both executors share: the validated instances, the shard boundaries, the
+    metadata and the checkpoint directory."""
+    study: EnsembleStudy
+    instances: list[InstanceParams]
+    starts: list[int]
+    meta: dict
+    out: Path | None
+    resume: bool
+
+    @property
+    def fingerprint(self) -> str:
+        return self.meta["fingerprint"]
+
+    def shard_params(self, k: int) -> list[InstanceParams]:
+        first = self.starts[k]
+        return self.instances[first:first + self.study.chunk_size]
+
+    def load_checkpoint(self, k: int) -> Shard | None:
+        """The shard from its checkpoint files, if this is a resumed run and they exist."""
+        if not self.resume or self.out is None:
+            return None
+        paths = _chunk_paths(self.out, k)
+        if not paths["summary"].exists():
+            return None
+        got = read_parquet_metadata(paths["summary"]).get("fingerprint")
+        if got != self.fingerprint:
+            raise ValueError(f"checkpoint {paths['summary']} belongs to another study "
+                             f"(fingerprint {got} ≠ {self.fingerprint}); use a fresh --out")
+        summ = pd.read_parquet(paths["summary"])
+        long = pd.read_parquet(paths["timeseries"]) if paths["timeseries"].exists() else None
+        wear = pd.read_parquet(paths["wear"]) if paths["wear"].exists() else None
+        return Shard(k, self.starts[k], len(summ), summ, long, wear, worker="checkpoint", from_checkpoint=True)
+
+    def write_checkpoint(self, shard: Shard) -> None:
+        if self.out is None or shard.from_checkpoint:
+            return
+        paths = _chunk_paths(self.out, shard.index)
+        cmeta = dict(self.meta, chunk=shard.index)
+        if shard.timeseries is not None and len(shard.timeseries):
+            write_parquet(shard.timeseries, paths["timeseries"], cmeta)
+        if shard.wear is not None and len(shard.wear):
+            write_parquet(shard.wear, paths["wear"], cmeta)
+        write_parquet(shard.summary, paths["summary"], cmeta)   # last: marks the chunk complete
+
+
+def plan_study(study: EnsembleStudy, out_dir=None, resume: bool = False) -> StudyPlan:
+    """Validate every row (before anything runs), fix the shards, prepare the checkpoints."""
     from . import __version__
-    stream = stream or sys.stderr
-    instances = study.instances()           # validates every row before anything runs
+    instances = study.instances()
     n = len(instances)
     if n == 0:
         raise ValueError("the study has no instances")
+    if study.chunk_size < 1:
+        raise ValueError(f"chunk_size = {study.chunk_size!r} must be >= 1")
     if study.timeseries_columns:
         from .dims import OUTPUT_NAMES
         bad = [c for c in study.timeseries_columns if c not in OUTPUT_NAMES]
@@ -153,56 +225,101 @@ def run_ensemble(study: EnsembleStudy, *, arch: str = "cpu", out_dir=None, resum
         if not resume and any((out / "chunks").glob("chunk_*_summary.parquet")):
             raise FileExistsError(f"{out / 'chunks'} holds checkpoints of an earlier run: pass --resume "
                                   "to continue it, or choose another --out")
-    starts = list(range(0, n, study.chunk_size))
-    summaries, series, wears = [], [], []
-    t0 = time.perf_counter()
-    sim_wall = 0.0
-    done = 0
-    for k, first in enumerate(starts):
-        chunk = instances[first:first + study.chunk_size]
-        paths = _chunk_paths(out, k) if out is not None else None
-        if resume and paths is not None and paths["summary"].exists():
-            got = read_parquet_metadata(paths["summary"]).get("fingerprint")
-            if got != fp:
-                raise ValueError(f"checkpoint {paths['summary']} belongs to another study "
-                                 f"(fingerprint {got} ≠ {fp}); use a fresh --out")
-            summ = pd.read_parquet(paths["summary"])
-            long = pd.read_parquet(paths["timeseries"]) if paths["timeseries"].exists() else None
-            wear = pd.read_parquet(paths["wear"]) if paths["wear"].exists() else None
-        else:
-            summ, long, wear, w = _run_chunk(study, chunk, first, arch, progress)
-            sim_wall += w
-            if paths is not None:
-                cmeta = dict(meta, chunk=k)
-                if len(long):
-                    write_parquet(long, paths["timeseries"], cmeta)
-                if len(wear):
-                    write_parquet(wear, paths["wear"], cmeta)
-                write_parquet(summ, paths["summary"], cmeta)   # last: marks the chunk complete
-        summaries.append(summ)
-        if long is not None and len(long):
-            series.append(long)
-        if wear is not None and len(wear):
-            wears.append(wear)
-        done += len(chunk)
-        if progress:
-            el = time.perf_counter() - t0
-            eta = el / done * (n - done)
-            failed = int(sum((s["status"] == "failed").sum() for s in summaries))
-            stream.write(f"[{study.name}] chunk {k + 1}/{len(starts)}: {done}/{n} instances, "
-                         f"{failed} failed, {el:.1f} s elapsed, ETA {eta:.1f} s\n")
-            stream.flush()
-    summary = pd.concat(summaries, ignore_index=True)
+    return StudyPlan(study, instances, list(range(0, n, study.chunk_size)), meta, out, resume)
+
+
+class ShardProgress:
+    """One line per finished shard: shards and instances done, failures, elapsed, ETA."""
+
+    def __init__(self, plan: StudyPlan, stream, enabled: bool):
+        self.plan, self.stream, self.enabled = plan, stream, enabled
+        self.t0 = time.perf_counter()
+        self.shards = self.instances = self.failed = 0
+
+    def update(self, shard: Shard) -> None:
+        self.shards += 1
+        self.instances += shard.count
+        self.failed += int((shard.summary["status"] == "failed").sum())
+        if not self.enabled:
+            return
+        n = len(self.plan.instances)
+        el = time.perf_counter() - self.t0
+        eta = el / self.instances * (n - self.instances)
+        src = "checkpoint" if shard.from_checkpoint else f"{shard.wall_s:.1f} s on {shard.worker}"
+        self.stream.write(f"[{self.plan.study.name}] shard {shard.index + 1} done ({src}); "
+                          f"{self.shards}/{len(self.plan.starts)} shards, {self.instances}/{n} instances, "
+                          f"{self.failed} failed, {el:.1f} s elapsed, ETA {eta:.1f} s\n")
+        self.stream.flush()
+
+
+def shard_timing_table(shards: Sequence[Shard]) -> pd.DataFrame:
+    """Per-shard timing, to size shards: instances, where it ran, wall and integration time."""
+    rows = [dict(shard=s.index, first_instance=s.first, instances=s.count, worker=s.worker,
+                 from_checkpoint=s.from_checkpoint, wall_s=s.wall_s, sim_wall_s=s.sim_wall_s,
+                 setup_s=max(s.wall_s - s.sim_wall_s, 0.0) if not s.from_checkpoint else 0.0,
+                 failed=int((s.summary["status"] == "failed").sum()))
+            for s in sorted(shards, key=lambda s: s.index)]
+    return pd.DataFrame(rows)
+
+
+def merge_shards(plan: StudyPlan, shards: Sequence[Shard], wall_time: float) -> EnsembleResult:
+    """The study's tables from its shards, in instance order whatever order they finished in."""
+    study, meta = plan.study, dict(plan.meta)
+    shards = sorted(shards, key=lambda s: s.index)
+    got = [s.index for s in shards]
+    if got != list(range(len(plan.starts))):
+        raise RuntimeError(f"shards missing or repeated: have {got}, need 0..{len(plan.starts) - 1}")
+    summary = pd.concat([s.summary for s in shards], ignore_index=True)
     if MODEL_COLUMN in study.params.columns:
         summary["model"] = study.params[MODEL_COLUMN].to_numpy()
+    series = [s.timeseries for s in shards if s.timeseries is not None and len(s.timeseries)]
+    wears = [s.wear for s in shards if s.wear is not None and len(s.wear)]
     ts = pd.concat(series, ignore_index=True) if series else pd.DataFrame(
         columns=["instance", "t", "variable", "value"])
     wp = pd.concat(wears, ignore_index=True) if wears else pd.DataFrame(
         columns=["instance", "angle_deg", "wear_depth"])
-    meta["wall_time"] = time.perf_counter() - t0
-    res = EnsembleResult(summary=summary, timeseries=ts, wear_profiles=wp, metadata=meta, wall_time=meta["wall_time"])
-    if out is not None:
-        res.save(out)
+    meta["wall_time"] = wall_time
+    res = EnsembleResult(summary=summary, timeseries=ts, wear_profiles=wp, metadata=meta,
+                         wall_time=wall_time, shards=shard_timing_table(shards))
+    if plan.out is not None:
+        res.save(plan.out)
     return res
 
 
+def run_ensemble(study: EnsembleStudy, *, arch: str | None = None, out_dir=None, resume: bool = False,
+                 progress: bool = True, stream=None, scheduler: str = "local", client=None,
+                 address: str | None = None, **dask_options) -> EnsembleResult:
+    """Run a study; see the module docstring for checkpointing and failure handling.
+
+    Args:
+        arch: Taichi arch (default: the study's ``arch``).
+        scheduler: ``"local"`` runs the shards one after another in this process;
+            ``"dask"`` runs them as Dask tasks (see :func:`tisolar.scaleout.run_on_dask`),
+            on ``client`` (a ``dask.distributed.Client``), on the scheduler at ``address``,
+            or on a new ``LocalCluster``. Both give the same tables.
+        dask_options: passed to :func:`tisolar.scaleout.run_on_dask` (``n_workers``,
+            ``cpu_threads``, ``retries``).
+    """
+    arch = arch or study.arch
+    stream = stream or sys.stderr
+    if scheduler not in ("local", "dask"):
+        raise ValueError(f"scheduler = {scheduler!r} is invalid: allowed 'local', 'dask'")
+    if scheduler == "local" and (client is not None or address is not None or dask_options):
+        raise ValueError("client/address/dask options need scheduler='dask'")
+    plan = plan_study(study, out_dir, resume)
+    t0 = time.perf_counter()
+    if scheduler == "dask":
+        from .scaleout import run_on_dask
+        shards = run_on_dask(plan, arch=arch, client=client, address=address, progress=progress,
+                             stream=stream, **dask_options)
+    else:
+        shards = []
+        prog = ShardProgress(plan, stream, progress)
+        for k in range(len(plan.starts)):
+            shard = plan.load_checkpoint(k)
+            if shard is None:
+                shard = run_shard(study, plan.shard_params(k), k, plan.starts[k], arch, progress)
+                plan.write_checkpoint(shard)
+            shards.append(shard)
+            prog.update(shard)
+    return merge_shards(plan, shards, time.perf_counter() - t0)

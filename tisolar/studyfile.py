@@ -1,6 +1,6 @@
 """Study files (TOML) → :class:`tisolar.ensemble.EnsembleStudy` plus the maps to draw.
 
-Top-level keys: ``name, base, t_end, output_dt, chunk_size, seed, settle_time,
+Top-level keys: ``name, arch, base, t_end, output_dt, chunk_size, seed, settle_time,
 attitude_threshold, settle_by`` and the tables ``[overrides]``, ``[grid]``, ``[sample]``
 (``method = "lhs" | "mc"``, ``n``, ``[sample.dists.<param>]``), ``[outputs]``
 (``timeseries``, ``timeseries_dt``), ``[maps.wear]``, ``[maps.stability]``, ``[mc]``
@@ -24,7 +24,7 @@ class StudyFileError(ValueError):
     pass
 
 
-_TOP = {"name", "base", "t_end", "output_dt", "chunk_size", "seed", "settle_time",
+_TOP = {"name", "arch", "base", "t_end", "output_dt", "chunk_size", "seed", "settle_time",
         "attitude_threshold", "settle_by", "overrides", "grid", "sample", "outputs", "maps", "mc", "quick"}
 _TABLES = {"sample": {"method", "n", "dists"}, "outputs": {"timeseries", "timeseries_dt"},
            "maps": {"wear", "stability"}, "mc": {"columns", "exceed"}}
@@ -113,7 +113,8 @@ def load_study(path, *, quick: bool = False) -> StudySpec:
             timeseries_columns=outputs.get("timeseries"), timeseries_dt=outputs.get("timeseries_dt"),
             chunk_size=int(cfg.get("chunk_size", 256)), settle_time=float(cfg.get("settle_time", 0.0)),
             attitude_threshold=float(cfg.get("attitude_threshold", 1e-4)),
-            settle_by=cfg.get("settle_by"), seed=seed, name=str(cfg.get("name", path.stem)), source=text)
+            settle_by=cfg.get("settle_by"), seed=seed, name=str(cfg.get("name", path.stem)), source=text,
+            arch=str(cfg.get("arch", "cpu")))
         study.instances()        # validate the rows (ParamError names row and column)
     except ValueError as e:
         raise StudyFileError(f"{path}: {e}") from None

@@ -81,7 +81,8 @@ def test_quick_wear_study_end_to_end(tmp_path, capsys):
     assert (out / "wear_map.png").exists() and (out / "wear_vs_x.png").exists()
     ts = pd.read_parquet(out / "timeseries.parquet")
     assert set(ts["variable"]) == {"body_theta", "contact_force", "wear_depth_max"}
-    assert "chunk 1/1" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "1/1 shards, 4/4 instances" in err and "ETA" in err
 
 
 def test_failures_are_isolated():

@@ -1,0 +1,92 @@
+"""Scale-out on Dask: one study, run in-process and on local clusters of 1 and 2 workers.
+
+Shows: wall time of the same study (same shards) in this process (Taichi on all cores),
+on a LocalCluster of 1 worker and of 2 workers (Taichi threads per worker as given), the
+speed-up of 2 workers over 1, and that all runs give the same summary bit for bit. Each
+cluster first runs a one-shard warm-up study so the timed run excludes the workers' Taichi
+start-up and (offline-cached) kernel compilation, which is reported separately.
+
+Command:
+    python benchmarks/scaleout.py [--instances 256] [--chunk 32] [--t-end 2.0] [--base IJ-T-M]
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import time
+
+import numpy as np
+import pandas as pd
+
+
+def _study(n: int, chunk: int, t_end: float, base: str, name: str):
+    from tisolar.ensemble import EnsembleStudy
+    rng = np.random.default_rng(7)
+    table = pd.DataFrame({"preload_angle": rng.uniform(0.7 * math.pi, 0.8 * math.pi, n),
+                          "thermal.sunrise_time": rng.uniform(0.0, 1.0, n)})
+    return EnsembleStudy(params=table, base=base, t_end=t_end, chunk_size=chunk, name=name)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--instances", type=int, default=256)
+    ap.add_argument("--chunk", type=int, default=32)
+    ap.add_argument("--t-end", type=float, default=2.0)
+    ap.add_argument("--base", default="IJ-T-M")
+    ap.add_argument("--threads-per-worker", type=int, default=1, help="Taichi CPU threads per worker")
+    args = ap.parse_args(argv)
+    import distributed
+
+    from tisolar.ensemble import run_ensemble
+    study = _study(args.instances, args.chunk, args.t_end, args.base, "scaleout")
+    warm = _study(2, 2, 0.01, args.base, "warm-up")
+    rows, summaries = [], {}
+
+    t0 = time.perf_counter()
+    run_ensemble(warm, progress=False)
+    warm_local = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    res = run_ensemble(study, progress=False)
+    rows.append(dict(run="in-process (Taichi on all cores)", workers=1, threads_per_worker=os.cpu_count(),
+                     warm_up_s=warm_local, wall_s=time.perf_counter() - t0))
+    summaries["local"] = res.summary
+    for nw in (1, 2):
+        with distributed.LocalCluster(n_workers=nw, threads_per_worker=1, processes=True, host="127.0.0.1",
+                                      dashboard_address=None) as cluster, distributed.Client(cluster) as client:
+            t0 = time.perf_counter()
+            run_ensemble(warm, scheduler="dask", client=client, cpu_threads=args.threads_per_worker,
+                         progress=False)
+            client.run(lambda: None)
+            warm_s = time.perf_counter() - t0
+            # every worker must have compiled before timing: one tiny shard per worker
+            if nw > 1:
+                w2 = _study(2 * nw, 2, 0.01, args.base, "warm-up-all")
+                run_ensemble(w2, scheduler="dask", client=client, cpu_threads=args.threads_per_worker,
+                             progress=False)
+                warm_s = time.perf_counter() - t0
+            t0 = time.perf_counter()
+            res = run_ensemble(study, scheduler="dask", client=client, cpu_threads=args.threads_per_worker,
+                               progress=False)
+            rows.append(dict(run=f"dask LocalCluster, {nw} worker(s)", workers=nw,
+                             threads_per_worker=args.threads_per_worker, warm_up_s=warm_s,
+                             wall_s=time.perf_counter() - t0))
+            summaries[nw] = res.summary
+            shards = res.shards
+            print(f"{nw} worker(s): per-shard wall {shards['wall_s'].mean():.2f} s "
+                  f"(set-up {shards['setup_s'].mean():.3f} s), shards per worker "
+                  f"{shards.groupby('worker').size().tolist()}")
+    tab = pd.DataFrame(rows)
+    steps = args.instances * args.t_end / 1e-3
+    tab["instance_steps_per_s"] = steps / tab["wall_s"]
+    print(f"\n{args.instances} × {args.base}, {args.t_end} s simulated, {args.chunk} instances per shard "
+          f"({math.ceil(args.instances / args.chunk)} shards), {os.cpu_count()} cores")
+    print(tab.to_string(index=False, float_format=lambda v: f"{v:.2f}"))
+    one, two = tab.loc[tab.workers.eq(1) & tab.run.str.startswith("dask"), "wall_s"].item(), tab["wall_s"].iloc[-1]
+    print(f"speed-up of 2 workers over 1: {one / two:.2f}×")
+    same = all(summaries["local"].equals(summaries[k]) for k in (1, 2))
+    print(f"summaries identical to the in-process run: {same}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,131 @@
+"""Scale-out on Dask distributed: same tables as a local run, no instance lost to a dead worker.
+
+Local clusters on loopback only; skipped where the optional ``distributed`` is not installed.
+"""
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+
+import pandas as pd
+import pytest
+
+from tisolar.ensemble import EnsembleStudy, run_ensemble
+from tisolar.sampling import grid
+
+distributed = pytest.importorskip("distributed")
+
+
+def _study(n_preload: int, n_friction: int, chunk: int, t_end: float, name: str) -> EnsembleStudy:
+    table = grid({"preload_angle": list(pd.Series(range(n_preload)) * 0.1 + 2.0),
+                  "friction_coefficient": [0.05 + 0.05 * i for i in range(n_friction)]})
+    return EnsembleStudy(params=table, base="CJ-M", t_end=t_end, chunk_size=chunk, name=name,
+                         timeseries_columns=["body_theta", "contact_force"], timeseries_dt=0.1)
+
+
+@pytest.fixture(scope="module")
+def cluster():
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
+                                  dashboard_address=None) as c, distributed.Client(c) as client:
+        yield c, client
+
+
+def test_dask_run_gives_the_local_tables_bit_for_bit(cluster, tmp_path):
+    _, client = cluster
+    study = _study(3, 2, chunk=2, t_end=0.3, name="equiv")
+    local = run_ensemble(study, out_dir=tmp_path / "local", progress=False)
+    lines = []
+
+    class Stream:
+        def write(self, s):
+            lines.append(s)
+
+        def flush(self):
+            pass
+
+    dask = run_ensemble(study, out_dir=tmp_path / "dask", scheduler="dask", client=client, stream=Stream())
+    pd.testing.assert_frame_equal(dask.summary, local.summary, check_exact=True)
+    pd.testing.assert_frame_equal(dask.timeseries, local.timeseries, check_exact=True)
+    pd.testing.assert_frame_equal(dask.wear_profiles, local.wear_profiles, check_exact=True)
+    assert len(dask.wear_profiles) and dask.summary["max_abs_contact_force"].gt(0).all()
+    # the per-shard timing table: every shard once, where it ran, how long it took
+    sh = dask.shards
+    assert sh["shard"].tolist() == [0, 1, 2] and sh["instances"].sum() == 6
+    assert (sh["wall_s"] >= sh["sim_wall_s"]).all() and (sh["sim_wall_s"] > 0).all()
+    assert set(sh["worker"]) <= {f"{h}:{p}" for h, p in client.run(lambda: (os.uname().nodename, os.getpid())).values()}
+    assert (tmp_path / "dask" / "shards.csv").exists()
+    text = "".join(lines)
+    assert "3/3 shards, 6/6 instances" in text and "submitted to 2 Dask worker(s)" in text
+
+
+def test_a_killed_worker_loses_no_instance(cluster, tmp_path):
+    _, client = cluster
+    study = _study(4, 3, chunk=1, t_end=1.0, name="kill")
+    out = tmp_path / "kill"
+    killed = {}
+    stop = threading.Event()
+
+    def kill_a_busy_worker():
+        # wait until shards are flowing, then SIGKILL a worker process that is running one
+        deadline = time.time() + 300
+        while not stop.is_set() and time.time() < deadline and \
+                not list((out / "chunks").glob("chunk_*_summary.parquet")):
+            time.sleep(0.05)
+        while not stop.is_set() and time.time() < deadline:
+            busy = [w for w, tasks in client.processing().items() if tasks]
+            if busy:
+                pid = client.run(os.getpid, workers=[busy[0]])[busy[0]]
+                killed.update(address=busy[0], pid=pid, tasks=list(client.processing()[busy[0]]))
+                os.kill(pid, signal.SIGKILL)
+                return
+            time.sleep(0.01)
+
+    killer = threading.Thread(target=kill_a_busy_worker, daemon=True)
+    killer.start()
+    try:
+        res = run_ensemble(study, out_dir=out, scheduler="dask", client=client, progress=False)
+    finally:
+        stop.set()
+        killer.join()
+    assert killed.get("tasks"), "no worker was killed while running a shard"
+    s = res.summary
+    assert sorted(s["instance"]) == list(range(12)) and s["instance"].is_unique
+    assert (s["status"] == "finished").all()
+    assert res.shards["shard"].tolist() == list(range(12))
+    # and the re-run shards agree with a local run of the same study
+    clean = run_ensemble(study, progress=False).summary
+    pd.testing.assert_frame_equal(s, clean, check_exact=True)
+
+
+def test_scheduler_arguments_are_checked():
+    study = _study(1, 1, chunk=1, t_end=0.1, name="args")
+    with pytest.raises(ValueError, match="scheduler"):
+        run_ensemble(study, scheduler="slurm", progress=False)
+    with pytest.raises(ValueError, match="scheduler='dask'"):
+        run_ensemble(study, address="tcp://127.0.0.1:1", progress=False)
+
+
+def test_cli_runs_a_study_on_a_local_cluster(tmp_path):
+    # as users run it: its own process, which starts and closes its own LocalCluster
+    study = tmp_path / "s.toml"
+    study.write_text('name = "cli"\nbase = "IJ-M"\nt_end = 0.2\nchunk_size = 2\n'
+                     "[grid]\npreload_angle = [2.0, 2.2, 2.4]\n")
+    out = tmp_path / "o"
+    run = subprocess.run([sys.executable, "-m", "tisolar.cli", "ensemble", str(study), "--out", str(out),
+                          "--scheduler", "dask", "--workers", "1"], capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0, run.stderr[-3000:]
+    s = pd.read_parquet(out / "summary.parquet")
+    assert s["instance"].tolist() == [0, 1, 2] and (s["status"] == "finished").all()
+    shards = pd.read_csv(out / "shards.csv")
+    assert shards["instances"].tolist() == [2, 1] and shards["worker"].nunique() == 1
+    assert "2 shards run on 1 process(es)" in run.stdout and "2/2 shards, 3/3 instances" in run.stderr
+
+
+def test_cli_rejects_dask_options_without_the_dask_scheduler(tmp_path, capsys):
+    from tisolar.cli import main
+    study = tmp_path / "s.toml"
+    study.write_text('base = "IJ-M"\nt_end = 0.2\n[grid]\npreload_angle = [2.0]\n')
+    assert main(["ensemble", str(study), "--out", str(tmp_path / "p"), "--address", "tcp://127.0.0.1:1"]) == 2
+    assert "need --scheduler dask" in capsys.readouterr().err

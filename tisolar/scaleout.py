@@ -1,0 +1,132 @@
+"""Scale-out: the shards of a study as Dask ``distributed`` tasks.
+
+The driver (:func:`run_on_dask`) plans the study exactly as a local run does
+(:func:`tisolar.ensemble.plan_study`: same validation, same shard boundaries, same
+fingerprint), submits one task per shard that is not already checkpointed, and writes each
+shard's checkpoint as its result arrives — so a driver that dies resumes with ``--resume``
+like a local run, and a worker that dies only costs the shards it was running: the scheduler
+re-runs them elsewhere (Dask reschedules tasks of lost workers; ``retries`` re-runs tasks
+that raised). Each task is one tisolar batch (:func:`tisolar.ensemble.run_shard`) in the
+worker's process; Taichi is initialised once per worker process and its compiled engines
+are reused by every later shard of that size, so the compile cost is paid once per worker
+(and cut to seconds by Taichi's offline cache on that machine).
+
+Instances are independent and a batch's results do not depend on which slots or how many
+neighbours an instance has (tested bitwise in ``tests/batch``), so a Dask run gives the
+same tables as a local run, to the last bit.
+
+``distributed`` is an optional dependency (``pip install tisolar[dask]``); nothing else in
+tisolar imports this module.
+"""
+from __future__ import annotations
+
+import dataclasses
+import os
+import socket
+import sys
+import threading
+import time
+import uuid
+
+from .ensemble import Shard, ShardProgress, StudyPlan, run_shard
+
+__all__ = ["run_on_dask", "dask_shard_task", "require_distributed"]
+
+_PROCESS_LOCK = threading.Lock()
+"""Taichi's runtime and tisolar's engines are per process: one shard at a time per worker
+process, even if the worker was started with several threads."""
+
+
+def require_distributed():
+    try:
+        import distributed
+    except ImportError:
+        raise ImportError("scheduler 'dask' needs the optional dependency 'distributed': "
+                          "pip install 'tisolar[dask]'") from None
+    return distributed
+
+
+def dask_shard_task(study, params, index: int, first: int, arch: str, cpu_threads: int | None) -> Shard:
+    """What a Dask worker runs for one shard (a module-level function, so it pickles by name)."""
+    from . import backend
+    with _PROCESS_LOCK:
+        backend.init(arch, cpu_threads=cpu_threads)
+        return run_shard(study, params, index, first, arch, progress=False,
+                         worker=f"{socket.gethostname()}:{os.getpid()}")
+
+
+def _local_cluster(distributed, n_workers: int | None, cpu_threads: int | None):
+    cores = os.cpu_count() or 1
+    n_workers = n_workers or cores
+    if n_workers < 1:
+        raise ValueError(f"n_workers = {n_workers!r} must be >= 1")
+    threads = cpu_threads or max(1, cores // n_workers)
+    cluster = distributed.LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True,
+                                       host="127.0.0.1", dashboard_address=None)
+    return cluster, threads
+
+
+def run_on_dask(plan: StudyPlan, *, arch: str, client=None, address: str | None = None,
+                n_workers: int | None = None, cpu_threads: int | None = None, retries: int = 2,
+                progress: bool = True, stream=None) -> list[Shard]:
+    """Run the plan's shards on Dask and return them (checkpoints written as they arrive).
+
+    Args:
+        client: an existing ``dask.distributed.Client`` (used as is, not closed).
+        address: scheduler address (``tcp://HOST:PORT``) to connect to, if no client.
+        n_workers: with neither, a ``LocalCluster`` of this many single-task worker
+            processes (default: one per core) is started for the run and closed after it.
+        cpu_threads: Taichi CPU threads per worker (default: cores / workers on a local
+            cluster, all of the worker machine's cores otherwise).
+        retries: re-runs of a shard whose task raised (a lost worker is handled by the
+            scheduler independently of this).
+    """
+    distributed = require_distributed()
+    stream = stream or sys.stderr
+    if client is not None and address is not None:
+        raise ValueError("give either client or address, not both")
+    owned = []
+    threads = cpu_threads
+    if client is None:
+        if address is not None:
+            client = distributed.Client(address)
+        else:
+            cluster, threads = _local_cluster(distributed, n_workers, cpu_threads)
+            owned.append(cluster)
+            client = distributed.Client(cluster)
+        owned.insert(0, client)
+    elif n_workers is not None:
+        raise ValueError("n_workers applies to a LocalCluster started here, not to a given client")
+    try:
+        prog = ShardProgress(plan, stream, progress)
+        shards: list[Shard] = []
+        # the parameter table is not needed on the workers (they get their instances)
+        light = dataclasses.replace(plan.study, params=plan.study.params.iloc[:0], source="")
+        token = uuid.uuid4().hex[:8]
+        futures = []
+        for k in range(len(plan.starts)):
+            shard = plan.load_checkpoint(k)
+            if shard is not None:
+                shards.append(shard)
+                prog.update(shard)
+                continue
+            futures.append(client.submit(dask_shard_task, light, plan.shard_params(k), k, plan.starts[k],
+                                         arch, threads, key=f"tisolar-{plan.fingerprint}-{token}-shard{k:05d}",
+                                         pure=False, retries=retries))
+        if progress and futures:
+            nw = len(client.scheduler_info()["workers"])
+            stream.write(f"[{plan.study.name}] {len(futures)} shards submitted to {nw} Dask worker(s) "
+                         f"at {client.scheduler.address}\n")
+            stream.flush()
+        t0 = time.perf_counter()
+        for fut, shard in distributed.as_completed(futures, with_results=True):
+            plan.write_checkpoint(shard)
+            shards.append(shard)
+            prog.update(shard)
+            fut.release()
+        if progress and futures:
+            stream.write(f"[{plan.study.name}] all shards done in {time.perf_counter() - t0:.1f} s\n")
+        return shards
+    finally:
+        for obj in owned:
+            obj.close()
