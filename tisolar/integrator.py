@@ -17,12 +17,13 @@ partial pivoting inside the instance's thread. A step whose Newton loop fails is
 with h/2; below ``dt_min`` the instance is marked FAILED with a reason and the batch goes on.
 """
 
+import numpy as np
 import taichi as ti
 
 from .dims import Dims
-from .kernels.ancf import (GAUSS_W, GAUSS_XI, ancf_element, ancf_element_energy, hermite_d1,
+from .kernels.ancf import (GAUSS_W, GAUSS_XI, ancf_element, ancf_element_energy, element_mass_pattern, hermite_d1,
                            hermite_values)
-from .kernels.linalg import lu_solve_inplace
+from .kernels.linalg import bordered_tridiagonal_resolve, bordered_tridiagonal_solve_inplace, lu_solve_inplace
 from .kernels.contact import contact_force_local, contact_kinematics
 from .kernels.thermal import STEFAN_BOLTZMANN, solar_flux, thomas_solve_inplace
 from .kernels.wear import archard_increment
@@ -39,6 +40,8 @@ MODE_INIT = 1   # consistent initial accelerations: unknowns (q̈, λ)
 
 _SPREAD = 512    # virtual loop indices per instance (see _advance)
 _GROW_AFTER = 8  # consecutive accepted steps before a reduced dt is doubled again
+_REUSE_CONTRACTION = 0.1   # slowest accepted contraction of a reused iteration matrix
+_MASS_PATTERN = element_mass_pattern().tolist()   # compile-time constants of the element mass
 
 
 @ti.data_oriented
@@ -57,7 +60,7 @@ class GeneralizedAlpha:
             setattr(self, name, f)
         self.n_tn = d.thermal_node_count
         self.n_bins = d.wear_bin_count
-        for name in ("mat", "rhs", "q0", "v0", "acc0", "agen0", "lam0", "out", "temp0", "elem_load",
+        for name in ("mat", "rhs", "pivots", "jac_h", "q0", "v0", "acc0", "agen0", "lam0", "out", "temp0", "elem_load",
                      "tri_a", "tri_b", "tri_c", "tri_d", "tri_x"):
             setattr(self, name, getattr(workspace, name))
 
@@ -236,7 +239,7 @@ class GeneralizedAlpha:
         return qf, fn, ft, delta, vt, dd
 
     @ti.func
-    def assemble_joint_contact(self, i, cc, ck, s):
+    def assemble_joint_contact(self, i, cc, ck, s, with_matrix):
         """Contact forces into the residual; their tangents by central differences.
 
         The force touches 7 coordinates and 7 rates, so its Jacobians are 7×7 blocks,
@@ -248,11 +251,12 @@ class GeneralizedAlpha:
         qf, _, _, _, _, _ = self.joint_force(i, x, xd)
         for a in ti.static(range(7)):
             self.rhs[i, a] -= s * qf[a]
-        for b in range(7):
-            dq = self.joint_force_derivative(i, x, xd, b, 0)
-            dv = self.joint_force_derivative(i, x, xd, b, 1)
-            for a in ti.static(range(7)):
-                self.mat[i, a, b] += -ck * dq[a] - cc * dv[a]
+        if with_matrix == 1:
+            for b in range(7):
+                dq = self.joint_force_derivative(i, x, xd, b, 0)
+                dv = self.joint_force_derivative(i, x, xd, b, 1)
+                for a in ti.static(range(7)):
+                    self.mat[i, a, b] += -ck * dq[a] - cc * dv[a]
 
     @ti.func
     def joint_force_derivative(self, i, x, xd, b, wrt_rate):
@@ -310,7 +314,32 @@ class GeneralizedAlpha:
 
     # --------------------------------------------------------------- assembly
     @ti.func
-    def assemble(self, i, t, cm, cc, ck, s, load_factor, mode):
+    def zero_system(self, i, dense):
+        """Clear rhs[i] and mat[i]: all of it for the dense LU, only the bordered
+        block-tridiagonal structure for the structured solve (which reads nothing else):
+        the structure is a quarter of the 42×42 entries, and clearing the rest every
+        iteration was a third of the assembly time."""
+        for r in range(self.ns):
+            self.rhs[i, r] = 0.0
+        if dense == 1:
+            for r in range(self.ns):
+                for c in range(self.ns):
+                    self.mat[i, r, c] = 0.0
+        else:
+            for r in range(10):
+                rr = r if r < 7 else self.nq + r - 7
+                for c in range(10):
+                    self.mat[i, rr, c if c < 7 else self.nq + c - 7] = 0.0
+            for k in range(1, self.n_elem + 1):
+                r0 = 3 + 4 * k
+                for r in ti.static(range(4)):
+                    for c in ti.static(range(4)):
+                        self.mat[i, r0 + r, r0 + c] = 0.0
+                        self.mat[i, r0 + r, r0 - 4 + c] = 0.0
+                        self.mat[i, r0 - 4 + c, r0 + r] = 0.0
+
+    @ti.func
+    def assemble(self, i, t, cm, cc, ck, s, load_factor, mode, with_matrix=1):
         """Iteration matrix and right-hand side of instance i into the workspace.
 
         Args:
@@ -319,17 +348,22 @@ class GeneralizedAlpha:
             s: scale of the dynamic residual rows (h²β; 1 for statics and MODE_INIT).
             load_factor: factor on the tip load and thermal loads (static load stepping).
             mode: MODE_STEP (rhs = −residual, constraint rhs = −Φ) or MODE_INIT.
+            with_matrix: 0 assembles the right-hand side only and leaves mat[i] (a stored
+                factorisation, see newton_step) untouched.
         """
         p = self.model.par[i]
         nq = self.nq
-        for r in range(self.ns):
-            self.rhs[i, r] = 0.0
-            for c in range(self.ns):
-                self.mat[i, r, c] = 0.0
+        if with_matrix == 1:
+            self.zero_system(i, p.dense_solver)
+            self.jac_h[i] = 0.0     # mat[i] no longer holds a factorisation
+        else:
+            for r in range(self.ns):
+                self.rhs[i, r] = 0.0
         # body inertia, diag(m, m, J)
         for j in ti.static(range(3)):
             mj = p.body_mass if j < 2 else p.body_inertia
-            self.mat[i, j, j] += cm * mj
+            if with_matrix == 1:
+                self.mat[i, j, j] += cm * mj
             self.rhs[i, j] += s * mj * self.acc[i, j]
         # panel: consistent mass and elastic forces, element by element in fixed order
         l = p.elem_length
@@ -337,24 +371,30 @@ class GeneralizedAlpha:
             eps_t = load_factor * self.elem_load[i, e, 0]
             kap_t = load_factor * self.elem_load[i, e, 1]
             base = 3 + 4 * e
-            for k in range(4):
-                sk = 1.0 if k % 2 == 0 else l
-                for m in range(4):
-                    sm = 1.0 if m % 2 == 0 else l
-                    mkm = p.rho_a * l * self.model.mass_pattern[k, m] * sk * sm
-                    for d in ti.static(range(2)):
-                        rr = base + 2 * k + d
-                        cc_ = base + 2 * m + d
-                        self.mat[i, rr, cc_] += cm * mkm
-                        self.rhs[i, rr] += s * mkm * self.acc[i, cc_]
             ev = ti.Vector.zero(ti.f64, 8)
+            acc = ti.Vector.zero(ti.f64, 8)
             for a in ti.static(range(8)):
                 ev[a] = self.q[i, base + a]
-            _, fel, kel = ancf_element(ev, l, p.ea, p.ei, eps_t, kap_t)
-            for a in range(8):
-                self.rhs[i, base + a] += s * fel[a]
-                for b in range(8):
-                    self.mat[i, base + a, base + b] += ck * kel[a, b]
+                acc[a] = self.acc[i, base + a]
+            _, fel, kel = ancf_element(ev, l, p.ea, p.ei, eps_t, kap_t, with_matrix)
+            # unrolled: the 8×8 block stays in registers (a runtime loop indexes the local
+            # matrix dynamically, through memory)
+            rl = p.rho_a * l
+            for k in ti.static(range(4)):
+                for d in ti.static(range(2)):
+                    a = 2 * k + d
+                    r_a = s * fel[a]
+                    for m in ti.static(range(4)):
+                        mkm = rl * _MASS_PATTERN[k][m] * (l if k % 2 == 1 else 1.0) * (l if m % 2 == 1 else 1.0)
+                        r_a += s * mkm * acc[2 * m + d]
+                    self.rhs[i, base + a] += r_a
+                    if with_matrix == 1:
+                        for b in ti.static(range(8)):
+                            mkm = 0.0
+                            if ti.static(b % 2 == d):
+                                mkm = rl * _MASS_PATTERN[k][b // 2] * (l if k % 2 == 1 else 1.0) \
+                                    * (l if (b // 2) % 2 == 1 else 1.0)
+                            self.mat[i, base + a, base + b] += ck * kel[a, b] + cm * mkm
         # hinge mechanisms act on the deployment angle φ(θ, s_x, s_y)
         if p.spring_on == 1 or p.latch_on == 1:
             idx = ti.Vector([2, 5, 6])
@@ -377,10 +417,11 @@ class GeneralizedAlpha:
                 t_phid += dld
             for a in ti.static(range(3)):
                 self.rhs[i, idx[a]] -= s * torque * g[a]
-                for b in ti.static(range(3)):
-                    self.mat[i, idx[a], idx[b]] += -ck * (t_phi * g[a] * g[b] + torque * hphi[a, b]
-                                                     + t_phid * g[a] * hv[b]) \
-                                              - cc * t_phid * g[a] * g[b]
+                if with_matrix == 1:
+                    for b in ti.static(range(3)):
+                        self.mat[i, idx[a], idx[b]] += -ck * (t_phi * g[a] * g[b] + torque * hphi[a, b]
+                                                         + t_phid * g[a] * hv[b]) \
+                                                  - cc * t_phid * g[a] * g[b]
         # PD controller, eq (5), and driving force, eq (62), on the body
         if p.ctrl_on == 1:
             ref, ref_v = self.body_reference(i, t)
@@ -389,7 +430,8 @@ class GeneralizedAlpha:
                 if on == 1:
                     fj = p.kp * (ref[j] - self.q[i, j]) + p.kd * (ref_v[j] - self.v[i, j])
                     self.rhs[i, j] -= s * fj
-                    self.mat[i, j, j] += ck * p.kp + cc * p.kd
+                    if with_matrix == 1:
+                        self.mat[i, j, j] += ck * p.kp + cc * p.kd
         if p.drive_on == 1:
             self.rhs[i, 1] -= s * drive_force(t, p.drive_f, p.drive_ramp, p.drive_hold_end)
         tip = 3 + 4 * self.n_elem
@@ -409,23 +451,26 @@ class GeneralizedAlpha:
         pin_rows = 1
         if p.joint_kind == JointKind.CLEARANCE:
             pin_rows = 0
-            self.assemble_joint_contact(i, cc, ck, s)
+            self.assemble_joint_contact(i, cc, ck, s, with_matrix)
         if pin_rows == 1:
             for k in ti.static(range(2)):
                 row = nq + k
-                self.mat[i, row, 3 + k] = 1.0
-                self.mat[i, 3 + k, row] = 1.0
-                self.mat[i, row, k] = -1.0
-                self.mat[i, k, row] = -1.0
-                self.mat[i, row, 2] = jac_th[k]
-                self.mat[i, 2, row] = jac_th[k]
+                if with_matrix == 1:
+                    self.mat[i, row, 3 + k] = 1.0
+                    self.mat[i, 3 + k, row] = 1.0
+                    self.mat[i, row, k] = -1.0
+                    self.mat[i, k, row] = -1.0
+                    self.mat[i, row, 2] = jac_th[k]
+                    self.mat[i, 2, row] = jac_th[k]
                 self.rhs[i, 3 + k] += s * self.lam[i, k]
                 self.rhs[i, k] -= s * self.lam[i, k]
                 self.rhs[i, 2] += s * self.lam[i, k] * jac_th[k]
-            self.mat[i, 2, 2] += ck * (self.lam[i, 0] * rhx + self.lam[i, 1] * rhy)   # (Φ_qᵀλ)_θθ, Φ_θθ = R h
+            if with_matrix == 1:
+                self.mat[i, 2, 2] += ck * (self.lam[i, 0] * rhx + self.lam[i, 1] * rhy)   # (Φ_qᵀλ)_θθ, Φ_θθ = R h
         else:
             for k in ti.static(range(2)):   # clearance: the pin rows are unused identity rows
-                self.mat[i, nq + k, nq + k] = 1.0
+                if with_matrix == 1:
+                    self.mat[i, nq + k, nq + k] = 1.0
                 self.rhs[i, nq + k] = s * self.lam[i, k]
         cons = ti.Vector([phi0, phi1, 0.0])
         if p.joint_kind == JointKind.FIXED:
@@ -436,23 +481,25 @@ class GeneralizedAlpha:
             jx = -sn
             jy = c
             jt = -c * sx - sn * sy
-            self.mat[i, row, 5] = jx
-            self.mat[i, 5, row] = jx
-            self.mat[i, row, 6] = jy
-            self.mat[i, 6, row] = jy
-            self.mat[i, row, 2] = jt
-            self.mat[i, 2, row] = jt
             self.rhs[i, 5] += s * self.lam[i, 2] * jx
             self.rhs[i, 6] += s * self.lam[i, 2] * jy
             self.rhs[i, 2] += s * self.lam[i, 2] * jt
-            l2 = ck * self.lam[i, 2]
-            self.mat[i, 2, 2] += l2 * (sn * sx - c * sy)
-            self.mat[i, 2, 5] += -l2 * c
-            self.mat[i, 5, 2] += -l2 * c
-            self.mat[i, 2, 6] += -l2 * sn
-            self.mat[i, 6, 2] += -l2 * sn
+            if with_matrix == 1:
+                self.mat[i, row, 5] = jx
+                self.mat[i, 5, row] = jx
+                self.mat[i, row, 6] = jy
+                self.mat[i, 6, row] = jy
+                self.mat[i, row, 2] = jt
+                self.mat[i, 2, row] = jt
+                l2 = ck * self.lam[i, 2]
+                self.mat[i, 2, 2] += l2 * (sn * sx - c * sy)
+                self.mat[i, 2, 5] += -l2 * c
+                self.mat[i, 5, 2] += -l2 * c
+                self.mat[i, 2, 6] += -l2 * sn
+                self.mat[i, 6, 2] += -l2 * sn
         else:
-            self.mat[i, nq + 2, nq + 2] = 1.0
+            if with_matrix == 1:
+                self.mat[i, nq + 2, nq + 2] = 1.0
             self.rhs[i, nq + 2] = s * self.lam[i, 2]   # drives the unused multiplier to zero
         # right-hand sides
         for r in range(nq):
@@ -477,10 +524,11 @@ class GeneralizedAlpha:
         # a clamped body: its rows and columns become identity with zero right-hand side
         if p.body_fixed == 1:
             for j in ti.static(range(3)):
-                for r in range(self.ns):
-                    self.mat[i, j, r] = 0.0
-                    self.mat[i, r, j] = 0.0
-                self.mat[i, j, j] = 1.0
+                if with_matrix == 1:
+                    for r in range(self.ns):
+                        self.mat[i, j, r] = 0.0
+                        self.mat[i, r, j] = 0.0
+                    self.mat[i, j, j] = 1.0
                 self.rhs[i, j] = 0.0
 
     # ------------------------------------------------------------- kernels
@@ -522,6 +570,8 @@ class GeneralizedAlpha:
             self.step_count[i] = 0
             self.reject_count[i] = 0
             self.newton_count[i] = 0
+            self.jac_count[i] = 0
+            self.jac_h[i] = 0.0
             self.streak[i] = 0
             for m in range(self.model.dims.metric_count):
                 self.metric_max[i, m] = 0.0
@@ -541,7 +591,7 @@ class GeneralizedAlpha:
         for i in range(n_active):
             self.refresh_element_loads(i, self.t[i])
             self.assemble(i, self.t[i], 1.0, 0.0, 0.0, 1.0, 1.0, MODE_INIT)
-            bad = lu_solve_inplace(self.mat, self.rhs, i, self.ns)
+            bad = self.solve_iteration_matrix(i)
             if bad != 0:
                 self.status[i] = Status.FAILED
                 self.reason[i] = FailReason.SINGULAR_MATRIX
@@ -551,6 +601,17 @@ class GeneralizedAlpha:
                     self.agen[i, j] = self.rhs[i, j]
                 for k in ti.static(range(3)):
                     self.lam[i, k] = self.rhs[i, self.nq + k]
+
+    @ti.func
+    def solve_iteration_matrix(self, i):
+        """mat[i] x = rhs[i], x → rhs[i], by the instance's linear solver; 1 if singular.
+        The structured solver leaves its factors in mat[i] (see newton_step)."""
+        bad = 0
+        if self.model.par[i].dense_solver == 1:
+            bad = lu_solve_inplace(self.mat, self.rhs, i, self.ns)
+        else:
+            bad = bordered_tridiagonal_solve_inplace(self.mat, self.rhs, self.pivots, i, self.n_elem, self.nq)
+        return bad
 
     @ti.func
     def newton_step(self, i, t0, h):
@@ -577,9 +638,27 @@ class GeneralizedAlpha:
         ok = 0
         reason = FailReason.NEWTON_DIVERGED
         it = 0
+        # modified Newton: the factorised iteration matrix of an earlier iteration — or an
+        # earlier step of the same size — is reused while the corrections contract by at
+        # least a factor _REUSE_CONTRACTION per iteration; a fresh one is built when the
+        # step size changed, at the first sign of slow contraction, or always with
+        # jacobian_reuse off or the dense solver. The converged state is the same (same
+        # residual, same tolerance); only the iteration count changes.
+        reuse = 0
+        if p.jacobian_reuse == 1 and p.dense_solver == 0 and self.jac_h[i] == h:
+            reuse = 1
+        d_prev = 0.0
         while it < p.newton_max_iter and ok == 0:
-            self.assemble(i, t1, cm, h * ga, s, s, 1.0, MODE_STEP)
-            bad = lu_solve_inplace(self.mat, self.rhs, i, self.ns)
+            bad = 0
+            if reuse == 1:
+                self.assemble(i, t1, cm, h * ga, s, s, 1.0, MODE_STEP, 0)
+                bordered_tridiagonal_resolve(self.mat, self.rhs, self.pivots, i, self.n_elem, self.nq)
+            else:
+                self.assemble(i, t1, cm, h * ga, s, s, 1.0, MODE_STEP, 1)
+                bad = self.solve_iteration_matrix(i)
+                if bad == 0 and p.dense_solver == 0:
+                    self.jac_h[i] = h
+                self.jac_count[i] += 1
             it += 1
             if bad != 0:
                 reason = FailReason.SINGULAR_MATRIX
@@ -602,6 +681,11 @@ class GeneralizedAlpha:
                     it = p.newton_max_iter
                 elif dmax <= p.newton_tol * qmax:
                     ok = 1
+                elif reuse == 1 and d_prev > 0.0 and dmax > _REUSE_CONTRACTION * d_prev:
+                    reuse = 0       # stale matrix converging too slowly: rebuild it
+                elif p.jacobian_reuse == 1 and p.dense_solver == 0:
+                    reuse = 1
+                d_prev = dmax
         return ok, reason, it
 
     @ti.func
@@ -735,7 +819,7 @@ class GeneralizedAlpha:
                 done = 0
                 while it < max_iter and done == 0:
                     self.assemble(i, t_eval, 0.0, 0.0, 1.0, 1.0, lf, MODE_STEP)
-                    bad = lu_solve_inplace(self.mat, self.rhs, i, self.ns)
+                    bad = self.solve_iteration_matrix(i)
                     dmax = 0.0
                     if bad == 0:
                         for j in range(self.nq):
@@ -773,6 +857,11 @@ class GeneralizedAlpha:
             self.assemble(i, t, cm, cc, ck, s, 1.0, MODE_STEP)
 
     # -------------------------------------------------------------- outputs
+    @ti.kernel
+    def _solve_all(self, n_active: ti.i32, out_bad: ti.types.ndarray()):
+        for i in range(n_active):
+            out_bad[i] = self.solve_iteration_matrix(i)
+
     @ti.func
     def instance_outputs(self, i, t):
         """The :data:`tisolar.dims.OUTPUT_NAMES` channels of instance i at time t."""
@@ -914,6 +1003,14 @@ class GeneralizedAlpha:
         self._assemble_all(self.n_active, float(t), float(cm), float(cc), float(ck), float(s))
         n = self.n_active
         return self.mat.to_numpy()[:n], self.rhs.to_numpy()[:n]
+
+    def solve_all(self):
+        """Solve the assembled systems in place with each instance's linear solver: the
+        solutions (n_active, system_size) and a singular flag per instance (tests)."""
+        n = self.n_active
+        bad = np.zeros(n, dtype=np.int32)
+        self._solve_all(n, bad)
+        return self.rhs.to_numpy()[:n], bad
 
     def record(self):
         """Output channels (n_active, output_count) at each instance's current time."""

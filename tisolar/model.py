@@ -56,6 +56,8 @@ def _row(p: InstanceParams) -> dict:
         e_star=1.0 / ((1 - p.joint.pin_poisson ** 2) / p.joint.pin_modulus
                       + (1 - p.joint.sleeve_poisson ** 2) / p.joint.sleeve_modulus),
         adaptive=int(p.integrator.adaptive), error_tol=p.integrator.error_tol,
+        dense_solver=int(p.integrator.linear_solver == "dense"),
+        jacobian_reuse=int(p.integrator.jacobian_reuse),
         late_start=p.metrics.late_window_start,
         spring_on=int(p.spring.enabled and not fixed), spring_k=p.spring.stiffness,
         spring_preload=p.spring.preload_angle,
@@ -93,7 +95,7 @@ def _row(p: InstanceParams) -> dict:
 
 _INT_PARAMS = {"body_fixed", "joint_kind", "spring_on", "latch_on", "ctrl_on", "ctrl_x",
                "ctrl_y", "ctrl_theta", "ctrl_maneuver", "drive_on", "thermal_mode",
-               "newton_max_iter", "penumbra_smooth", "adaptive"}
+               "newton_max_iter", "penumbra_smooth", "adaptive", "dense_solver", "jacobian_reuse"}
 KERNEL_PARAMS = tuple(_row(InstanceParams()).keys())
 """Names of the per-instance kernel parameters (members of ``Model.par``)."""
 

@@ -145,6 +145,7 @@ def simulate(params: InstanceParams | Sequence[InstanceParams], *, t_end: float,
     summary["rejected_steps"] = st.reject_count.to_numpy()[:n]
     summary["newton_iterations"] = st.newton_count.to_numpy()[:n]
     summary["newton_per_step"] = summary["newton_iterations"] / np.maximum(summary["steps"], 1)
+    summary["jacobian_factorizations"] = st.jac_count.to_numpy()[:n]
     final = rec[:, -1, :]            # the last frame is the final state
     for k, name in enumerate(OUTPUT_NAMES[1:], start=1):
         summary[f"final_{name}"] = final[:, k]

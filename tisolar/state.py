@@ -37,6 +37,8 @@ class State:
         status, reason, fail_time: :class:`Status`, :class:`FailReason`, time of failure [s].
         step_count, reject_count, newton_count: accepted steps, rejected (retried) steps
             and Newton iterations (N,).
+        jac_count: iteration matrices built and factorised (N,): equal to newton_count
+            without Jacobian reuse, far fewer with it.
         metric_max: running max |·| of the :data:`tisolar.dims.METRIC_NAMES` (N, metric_count).
         temp: through-thickness nodal temperatures, bottom → top, per panel element
             (N, elem_count, thermal_node_count) [K].
@@ -59,7 +61,7 @@ class State:
             "status": ti.field(i32, shape=n), "reason": ti.field(i32, shape=n),
             "fail_time": ti.field(f64, shape=n),
             "step_count": ti.field(i32, shape=n), "reject_count": ti.field(i32, shape=n),
-            "newton_count": ti.field(i32, shape=n),
+            "newton_count": ti.field(i32, shape=n), "jac_count": ti.field(i32, shape=n),
             "metric_max": ti.field(f64, shape=(n, dims.metric_count)),
             "temp": ti.field(f64, shape=(n, dims.elem_count, dims.thermal_node_count)),
             "wear": ti.field(f64, shape=(n, dims.wear_bin_count)),

@@ -13,7 +13,10 @@ class Workspace:
     """Newton matrix and right-hand side per instance, plus the step's saved start state.
 
     Attributes:
-        mat: (N, n, n) iteration matrix, n = ``dims.system_size``.
+        mat: (N, n, n) iteration matrix, n = ``dims.system_size``; after a structured
+            solve, its factors (reused by the following Newton iterations and steps).
+        pivots: (N, 4 elem_count + 10) row exchanges of those factors.
+        jac_h: (N,) step size the stored factors were built for; 0 when mat holds none.
         rhs: (N, n) right-hand side, overwritten by the solution.
         q0, v0, acc0, agen0: (N, q_count) state at the start of the step (for retries).
         lam0: (N, 3) multipliers at the start of the step.
@@ -29,6 +32,8 @@ class Workspace:
         n, nq, ns = dims.instance_count, dims.q_count, dims.system_size
         self.mat = ti.field(ti.f64, shape=(n, ns, ns))
         self.rhs = ti.field(ti.f64, shape=(n, ns))
+        self.pivots = ti.field(ti.i32, shape=(n, 4 * dims.elem_count + 10))
+        self.jac_h = ti.field(ti.f64, shape=n)
         self.q0 = ti.field(ti.f64, shape=(n, nq))
         self.v0 = ti.field(ti.f64, shape=(n, nq))
         self.acc0 = ti.field(ti.f64, shape=(n, nq))

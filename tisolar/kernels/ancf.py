@@ -67,8 +67,11 @@ def element_mass_pattern() -> np.ndarray:
 
 @ti.func
 def ancf_element(e: ti.template(), l: ti.f64, ea: ti.f64, ei: ti.f64,
-                 eps_t: ti.f64, kappa_t: ti.f64):
+                 eps_t: ti.f64, kappa_t: ti.f64, want_tangent: ti.i32 = 1):
     """Energy [J], elastic force ∂U/∂e [N] (8,), and tangent ∂²U/∂e² (8×8) of one element.
+
+    With ``want_tangent = 0`` the tangent is left zero (a residual-only evaluation for
+    the Newton iterations that reuse a factorised iteration matrix; 4× cheaper).
 
     Args:
         e: element coordinates (ti.Vector of 8) [m, -].
@@ -80,6 +83,8 @@ def ancf_element(e: ti.template(), l: ti.f64, ea: ti.f64, ei: ti.f64,
     energy = 0.0
     force = ti.Vector.zero(ti.f64, 8)
     stiff = ti.Matrix.zero(ti.f64, 8, 8)
+    p_aa = ti.Matrix.zero(ti.f64, 4, 4)
+    p_gg = ti.Matrix.zero(ti.f64, 4, 4)
     gx = ti.Vector(GAUSS_XI)
     gw = ti.Vector(GAUSS_W)
     for g in range(5):   # a runtime loop: unrolling it would multiply compile time by 5
@@ -105,31 +110,30 @@ def ancf_element(e: ti.template(), l: ti.f64, ea: ti.f64, ei: ti.f64,
             da[2 * k + 1] = 2.0 * n1[k] * rp[1]
             dg[2 * k] = n1[k] * rpp[1] - n2[k] * rp[1]
             dg[2 * k + 1] = -n1[k] * rpp[0] + n2[k] * rp[0]
-        dk = a32 * dg - 1.5 * g_cross * a32 / a * da
+        c1 = -1.5 * a32 / a
+        c2 = -1.5 * g_cross * a32 / a
+        c3 = 3.75 * g_cross * a32 / (a * a)
+        dk = a32 * dg + c2 * da                      # ∂κ
         s_ax = ea * (eps - eps_t)
         s_b = ei * (kappa - kappa_t)
         energy += w * (0.5 * ea * (eps - eps_t) ** 2 + 0.5 * ei * (kappa - kappa_t) ** 2)
         force += w * (s_ax * 0.5 * da + s_b * dk)
-        c1 = -1.5 * a32 / a
-        c2 = -1.5 * g_cross * a32 / a
-        c3 = 3.75 * g_cross * a32 / (a * a)
-        for p in range(8):
-            kp = p // 2
-            dp = p % 2
-            for q in range(8):
-                kq = q // 2
-                dq = q % 2
-                d2a = 0.0
-                d2g = 0.0
-                if dp == dq:
-                    d2a = 2.0 * n1[kp] * n1[kq]
-                else:
-                    d2g = n1[kp] * n2[kq] - n2[kp] * n1[kq]
-                    if dp == 1:
-                        d2g = -d2g
-                d2k = a32 * d2g + c1 * (dg[p] * da[q] + da[p] * dg[q]) + c2 * d2a + c3 * da[p] * da[q]
-                stiff[p, q] += w * (ea * (0.25 * da[p] * da[q] + (eps - eps_t) * 0.5 * d2a)
-                                    + ei * (dk[p] * dk[q] + (kappa - kappa_t) * d2k))
+        # ∂²U = w [¼EA ∂a∂aᵀ + ½ s_ax ∂²a + EI ∂κ∂κᵀ + s_b ∂²κ] with
+        # ∂²κ = a^-3/2 ∂²g + c1 (∂g∂aᵀ + ∂a∂gᵀ) + c2 ∂²a + c3 ∂a∂aᵀ; the rank-one parts are
+        # outer products of 8-vectors, ∂²a = 2 (n1 n1ᵀ ⊗ I₂) and ∂²g = (n1 n2ᵀ − n2 n1ᵀ) ⊗ J
+        # are constant patterns whose 4×4 factors are summed over the Gauss points first
+        if want_tangent == 1:
+            stiff += w * ((0.25 * ea + s_b * c3) * da.outer_product(da) + ei * dk.outer_product(dk)
+                          + s_b * c1 * (dg.outer_product(da) + da.outer_product(dg)))
+            p_aa += (2.0 * w * (0.5 * s_ax + s_b * c2)) * n1.outer_product(n1)
+            p_gg += (w * s_b * a32) * (n1.outer_product(n2) - n2.outer_product(n1))
+    if want_tangent == 1:
+        for k in ti.static(range(4)):
+            for m in ti.static(range(4)):
+                stiff[2 * k, 2 * m] += p_aa[k, m]
+                stiff[2 * k + 1, 2 * m + 1] += p_aa[k, m]
+                stiff[2 * k, 2 * m + 1] += p_gg[k, m]
+                stiff[2 * k + 1, 2 * m] -= p_gg[k, m]
     return energy, force, stiff
 
 

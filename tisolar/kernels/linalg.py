@@ -2,7 +2,7 @@
 
 import taichi as ti
 
-__all__ = ["lu_solve_inplace"]
+__all__ = ["lu_solve_inplace", "bordered_tridiagonal_solve_inplace", "bordered_tridiagonal_resolve"]
 
 
 @ti.func
@@ -48,3 +48,183 @@ def lu_solve_inplace(a: ti.template(), b: ti.template(), i: ti.i32, n: ti.i32) -
                 s -= a[i, k, c] * b[i, c]
             b[i, k] = s / a[i, k, k]
     return bad
+
+
+@ti.func
+def _root_index(j, nq):
+    """Position in the full system of the j-th unknown of the root block: body (0–2),
+    panel node 0 (3–6), multipliers (nq … nq+2)."""
+    return j if j < 7 else nq + j - 7
+
+
+@ti.func
+def bordered_tridiagonal_solve_inplace(a: ti.template(), b: ti.template(), piv: ti.template(), i: ti.i32,
+                                       n_elem: ti.i32, nq: ti.i32) -> ti.i32:
+    """Factorise the spacecraft's iteration matrix a[i] by its structure and solve
+    a[i] x = b[i], x → b[i]; the factors stay in a[i] and piv[i] for
+    :func:`bordered_tridiagonal_resolve` (later right-hand sides, same matrix).
+
+    The unknowns are ordered body (3), panel nodes 0 … n_elem (4 each), multipliers (3).
+    Panel node k ≥ 1 couples only to nodes k ± 1 (the ANCF mass and tangent are
+    block-tridiagonal with 4×4 blocks); everything else — body, spring, latch, controller,
+    joint rows and the clearance contact block — couples only body, node 0 and the
+    multipliers: a 10×10 root block. So the tip-to-root block elimination
+
+        D̃_k = D_k − O_{k,k+1} D̃_{k+1}⁻¹ O_{k+1,k},   k = n_elem … 1,
+
+    condenses the panel onto node 0 (the pivots D̃_k are the tangents of the panel beyond
+    node k with node k − 1 held: positive definite in dynamics and for a cantilever in
+    statics, so pivoting inside each 4×4 block suffices); the 10×10 root block is then
+    solved with partial pivoting (its saddle-point rows have zero diagonal), and the
+    nodes are recovered root to tip. About 4.5·10³ flops for 8 elements against 5·10⁴ for
+    the dense LU. Entries outside the structure are never read (the dense
+    :func:`lu_solve_inplace` is the reference; tests compare both).
+
+    Storage after the call: D̃_k's LU (multipliers below the diagonal) in its block,
+    G_k = D̃_k⁻¹ O_{k,k−1} in the O_{k,k−1} block, the root block's LU in place; row
+    pivots in piv[i, 4(k−1) + c] (node k) and piv[i, 4 n_elem + j] (root).
+    Returns 0 on success, 1 on a zero or non-finite pivot.
+    """
+    bad = 0
+    for kk in range(n_elem):
+        k = n_elem - kk
+        r0 = 3 + 4 * k      # rows/columns of node k
+        p0 = r0 - 4         # of node k − 1
+        # D̃_k [G_k | g_k] = [O_{k,k−1} | b_k]
+        for c in range(4):
+            pc = c
+            amax = ti.abs(a[i, r0 + c, r0 + c])
+            for r in range(c + 1, 4):
+                v = ti.abs(a[i, r0 + r, r0 + c])
+                if v > amax:
+                    amax = v
+                    pc = r
+            if not (amax > 0.0) or amax != amax or amax > 1e300:
+                bad = 1
+            piv[i, 4 * (k - 1) + c] = pc
+            if bad == 0:
+                if pc != c:
+                    for m in range(c, 4):
+                        tmp = a[i, r0 + c, r0 + m]
+                        a[i, r0 + c, r0 + m] = a[i, r0 + pc, r0 + m]
+                        a[i, r0 + pc, r0 + m] = tmp
+                    for m in range(4):
+                        tmp = a[i, r0 + c, p0 + m]
+                        a[i, r0 + c, p0 + m] = a[i, r0 + pc, p0 + m]
+                        a[i, r0 + pc, p0 + m] = tmp
+                inv = 1.0 / a[i, r0 + c, r0 + c]
+                for r in range(c + 1, 4):
+                    f = a[i, r0 + r, r0 + c] * inv
+                    a[i, r0 + r, r0 + c] = f
+                    for m in range(c + 1, 4):
+                        a[i, r0 + r, r0 + m] -= f * a[i, r0 + c, r0 + m]
+                    for m in range(4):
+                        a[i, r0 + r, p0 + m] -= f * a[i, r0 + c, p0 + m]
+        if bad == 0:
+            for cc in range(4):
+                c = 3 - cc
+                inv = 1.0 / a[i, r0 + c, r0 + c]
+                for m in range(4):
+                    s = a[i, r0 + c, p0 + m]
+                    for u in range(c + 1, 4):
+                        s -= a[i, r0 + c, r0 + u] * a[i, r0 + u, p0 + m]
+                    a[i, r0 + c, p0 + m] = s * inv
+            # fold node k into node k − 1: D_{k−1} −= O_{k−1,k} G_k
+            for r in range(4):
+                for m in range(4):
+                    s = 0.0
+                    for u in range(4):
+                        s += a[i, p0 + r, r0 + u] * a[i, r0 + u, p0 + m]
+                    a[i, p0 + r, p0 + m] -= s
+    # the root block: dense LU, partial pivoting
+    if bad == 0:
+        for k in range(10):
+            kr = _root_index(k, nq)
+            pk = k
+            amax = ti.abs(a[i, kr, kr])
+            for r in range(k + 1, 10):
+                v = ti.abs(a[i, _root_index(r, nq), kr])
+                if v > amax:
+                    amax = v
+                    pk = r
+            if not (amax > 0.0) or amax != amax or amax > 1e300:
+                bad = 1
+            piv[i, 4 * n_elem + k] = pk
+            if bad == 0:
+                pr = _root_index(pk, nq)
+                if pk != k:
+                    for c in range(k, 10):
+                        cr = _root_index(c, nq)
+                        tmp = a[i, kr, cr]
+                        a[i, kr, cr] = a[i, pr, cr]
+                        a[i, pr, cr] = tmp
+                inv = 1.0 / a[i, kr, kr]
+                for r in range(k + 1, 10):
+                    rr = _root_index(r, nq)
+                    f = a[i, rr, kr] * inv
+                    a[i, rr, kr] = f
+                    if f != 0.0:
+                        for c in range(k + 1, 10):
+                            cr = _root_index(c, nq)
+                            a[i, rr, cr] -= f * a[i, kr, cr]
+    if bad == 0:
+        bordered_tridiagonal_resolve(a, b, piv, i, n_elem, nq)
+    return bad
+
+
+@ti.func
+def bordered_tridiagonal_resolve(a: ti.template(), b: ti.template(), piv: ti.template(), i: ti.i32,
+                                 n_elem: ti.i32, nq: ti.i32):
+    """x → b[i] for a new right-hand side with the factors left by
+    :func:`bordered_tridiagonal_solve_inplace` (≈ 10³ flops for 8 elements)."""
+    for kk in range(n_elem):
+        k = n_elem - kk
+        r0 = 3 + 4 * k
+        p0 = r0 - 4
+        for c in range(4):       # the block's row exchanges and L, in the order made
+            pc = piv[i, 4 * (k - 1) + c]
+            if pc != c:
+                tmp = b[i, r0 + c]
+                b[i, r0 + c] = b[i, r0 + pc]
+                b[i, r0 + pc] = tmp
+            for r in range(c + 1, 4):
+                b[i, r0 + r] -= a[i, r0 + r, r0 + c] * b[i, r0 + c]
+        for cc in range(4):      # U: g_k = D̃_k⁻¹ b_k
+            c = 3 - cc
+            s = b[i, r0 + c]
+            for u in range(c + 1, 4):
+                s -= a[i, r0 + c, r0 + u] * b[i, r0 + u]
+            b[i, r0 + c] = s / a[i, r0 + c, r0 + c]
+        for r in range(4):       # b_{k−1} −= O_{k−1,k} g_k
+            s = 0.0
+            for u in range(4):
+                s += a[i, p0 + r, r0 + u] * b[i, r0 + u]
+            b[i, p0 + r] -= s
+    for k in range(10):
+        kr = _root_index(k, nq)
+        pk = piv[i, 4 * n_elem + k]
+        if pk != k:
+            pr = _root_index(pk, nq)
+            tmp = b[i, kr]
+            b[i, kr] = b[i, pr]
+            b[i, pr] = tmp
+        for r in range(k + 1, 10):
+            rr = _root_index(r, nq)
+            b[i, rr] -= a[i, rr, kr] * b[i, kr]
+    for kk in range(10):
+        k = 9 - kk
+        kr = _root_index(k, nq)
+        s = b[i, kr]
+        for c in range(k + 1, 10):
+            cr = _root_index(c, nq)
+            s -= a[i, kr, cr] * b[i, cr]
+        b[i, kr] = s / a[i, kr, kr]
+    # nodes root to tip: x_k = g_k − G_k x_{k−1}
+    for k in range(1, n_elem + 1):
+        r0 = 3 + 4 * k
+        p0 = r0 - 4
+        for r in range(4):
+            s = b[i, r0 + r]
+            for m in range(4):
+                s -= a[i, r0 + r, p0 + m] * b[i, p0 + m]
+            b[i, r0 + r] = s

@@ -269,6 +269,11 @@ class IntegratorParams(_Section):
     newton_max_iter: int = param(12, "-", "Newton iterations before the step is retried with dt/2", lo=1, hi=100)
     adaptive: bool = param(False, "-", "per-instance step control by the local error of the pin–sleeve motion")
     error_tol: float = param(1e-8, "m", "local error tolerance on the pin–sleeve relative displacement", lo=1e-15, hi=1.0)
+    linear_solver: str = param("structured", "-", "Newton's linear solve: structured (panel block-tridiagonal "
+                               "condensed onto the 10×10 root block) | dense (LU, the reference)",
+                               choices=("structured", "dense"))
+    jacobian_reuse: bool = param(True, "-", "modified Newton: reuse the factorised iteration matrix across "
+                                 "iterations and steps while the corrections contract (structured solver only)")
 
     def __post_init__(self):
         super().__post_init__()

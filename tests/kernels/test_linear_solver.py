@@ -1,0 +1,105 @@
+"""The structured (bordered block-tridiagonal) Newton solve against the dense LU and numpy.
+
+Its precondition — interior panel nodes couple only to their neighbours, everything else
+lives in the 10×10 root block of body, node 0 and multipliers — is checked on assembled
+matrices of every joint kind with every mechanism active; then both solvers are compared
+with ``numpy.linalg.solve`` on the same systems, and whole trajectories with each other.
+"""
+import numpy as np
+import pytest
+
+from tisolar.engine import get_engine
+from tisolar.params import preset
+from tisolar.runner import simulate
+
+
+def _structure_mask(n_elem: int) -> np.ndarray:
+    nq = 3 + 4 * (n_elem + 1)
+    ns = nq + 3
+    root = list(range(7)) + [nq, nq + 1, nq + 2]
+    mask = np.zeros((ns, ns), bool)
+    mask[np.ix_(root, root)] = True
+    for k in range(1, n_elem + 1):
+        r = slice(3 + 4 * k, 7 + 4 * k)
+        p = slice(4 * k - 1, 3 + 4 * k)
+        mask[r, r] = mask[r, p] = mask[p, r] = True
+    return mask
+
+
+def _batch(solver: str):
+    over = {"integrator.linear_solver": solver, "thermal.load": "prescribed", "drive.enabled": True,
+            "tip_load.force_y": 3.0}
+    return [preset("IJ-T-M", over), preset("CJ-T-M", over), preset("I", over),
+            preset("IJ-T-M", {**over, "body.fixed": True}), preset("CJ-M", {**over, "joint.clearance": 1e-6})]
+
+
+def _disturbed(eng, rng):
+    """A state away from the reference: pins in contact, latch loaded, panel bent."""
+    st, nq = eng.state, eng.dims.q_count
+    eng.integrator.initialize()
+    q, v, lam = st.q.to_numpy(), st.v.to_numpy(), st.lam.to_numpy()
+    n = eng.integrator.n_active
+    q[:n] += 1e-4 * rng.standard_normal((n, nq))
+    v[:n] += 1e-2 * rng.standard_normal((n, nq))
+    lam[:n] = rng.standard_normal((n, 3))
+    st.q.from_numpy(q)
+    st.v.from_numpy(v)
+    st.lam.from_numpy(lam)
+
+
+@pytest.mark.parametrize("t,cm,cc,ck,s", [(12.0, 1.0, 5e-4, 2.5e-7, 2.5e-7),   # a step of h = 1e-3
+                                          (12.0, 1.0, 0.0, 0.0, 1.0),          # consistent accelerations
+                                          (0.0, 0.0, 0.0, 1.0, 1.0)])          # statics
+def test_structured_solve_matches_dense_and_numpy(rng, t, cm, cc, ck, s):
+    params = _batch("structured") + _batch("dense")
+    eng = get_engine(params)
+    _disturbed(eng, rng)
+    # the same state for the structured and the dense copy of each instance
+    for f in (eng.state.q, eng.state.v, eng.state.acc, eng.state.lam):
+        a = f.to_numpy()
+        m = len(params) // 2
+        a[m:2 * m] = a[:m]
+        f.from_numpy(a)
+    mat, rhs = eng.integrator.assemble_all(t, cm, cc, ck, s)
+    m = len(params) // 2
+    # the dense copies clear the whole matrix, so their zeros outside the structure are
+    # the assembly's; the structured copies clear (and read) only the structure
+    mask = _structure_mask(eng.dims.elem_count)
+    dense = mat[m:]
+    assert np.all(dense[:, ~mask] == 0.0), "an entry outside the bordered block-tridiagonal structure"
+    assert np.array_equal(mat[:m][:, mask], dense[:, mask]) and np.array_equal(rhs[:m], rhs[m:])
+    ref = np.linalg.solve(dense, rhs[m:, :, None])[..., 0]
+    cond = np.linalg.cond(dense)
+    x, bad = eng.integrator.solve_all()
+    # statics of a clearance joint out of contact is singular (the body floats): only
+    # well-posed systems are compared, and all others must be
+    ok = cond < 1e13
+    assert ok.sum() >= (3 if cm == 0 else m)
+    scale = np.abs(ref).max(axis=1)
+    for half in (x[:m], x[m:]):
+        assert not bad[:m][ok].any() and not bad[m:][ok].any()
+        err = np.abs(half - ref).max(axis=1) / scale
+        assert np.all(err[ok] < 1e-15 * cond[ok] * 10), (err, cond)
+
+
+def test_structured_solve_flags_a_singular_system():
+    eng = get_engine([preset("IJ-T-M")])
+    eng.integrator.initialize()
+    eng.integrator.assemble_all(0.0, 0.0, 0.0, 0.0, 1.0)    # cm = ck = 0: the panel blocks are zero
+    _, bad = eng.integrator.solve_all()
+    assert bad[0] == 1
+
+
+# the clearance joint's impact sequence amplifies round-off (docs/clearance.md: the solvers
+# differ by 1e-13 before the first impacts and by 1e-5 after a few), so its comparison
+# stops before the impacts
+@pytest.mark.parametrize("model,t_end", [("IJ-T-M", 0.6), ("CJ-M", 0.1)])
+def test_trajectories_agree_between_solvers(model, t_end):
+    res = simulate([preset(model, {"integrator.linear_solver": s}) for s in ("structured", "dense")],
+                   t_end=t_end, output_dt=0.05)
+    ts = res.timeseries
+    a = ts[ts.instance == 0].reset_index(drop=True)
+    b = ts[ts.instance == 1].reset_index(drop=True)
+    for ch, tol in (("body_theta", 1e-12), ("tip_y_rel", 1e-11), ("deploy_angle", 1e-12)):
+        assert np.abs(a[ch] - b[ch]).max() <= tol, ch
+    assert res.summary.loc[0, "steps"] == res.summary.loc[1, "steps"]
