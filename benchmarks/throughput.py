@@ -1,21 +1,46 @@
-"""Throughput of the batched integrator: instance-steps per second against batch size.
+"""Throughput of the batched integrator: scaling, levers, clearance step control, roofline.
 
-Shows: for the IJ-T preset (ideal hinge, spring, latch, PD controller, prescribed thermal
-load; h = 1e-3 s), instance-steps/s, Newton iterations per step, wall time per simulated
-second, memory per instance, and the speed-up of each batch over the single instance —
-ratios measured in the same run (these 2-core machines are noisy: medians of --repeat runs).
+Shows, in one run (ratios measured side by side; these 2-core machines are noisy, so each
+figure is the median of --repeat runs):
+
+1. **Scaling** — instance-steps/s of the IJ-T-M preset (ideal hinge, spring, latch, PD,
+   drive manoeuvre, through-thickness thermal FEM; h = 1e-3 s) from N = 256 to 8192, the
+   efficiency against the smallest N, Newton iterations and matrix factorisations per step,
+   memory per instance (all Taichi fields of the engine / capacity), and the compile/load
+   time of each engine size (Taichi's offline cache makes it seconds after the first run).
+2. **Levers** at N = --lever-n: the dense LU with full Newton (the reference path), the
+   structured bordered block-tridiagonal solve with full Newton, and the structured solve
+   with Jacobian reuse (modified Newton, the default).
+3. **Clearance** — CJ-T-M at N = --lever-n: simulated instance-seconds per wall-second
+   with the adaptive step, and with the batch forced to a fixed step equal to the smallest
+   step the adaptive run was seen to take (its step sizes sampled every 10 ms).
+4. **Roofline** — estimated flops per instance-step (from the operation counts of the
+   formulae, see FLOPS below) and the achieved fraction of this machine's DGEMM rate,
+   measured with numpy in the same run.
 
 Command:
-    python benchmarks/throughput.py [--sizes 1,64,1024] [--t-sim 0.5] [--repeat 3]
+    python benchmarks/throughput.py [--sizes 256,1024,4096,8192] [--t-sim 0.3] [--repeat 3]
 """
 from __future__ import annotations
 
 import argparse
 import math
+import os
 import statistics
 import time
 
 import numpy as np
+
+# Flop estimates for 8 elements, from the operation counts of the code (multiply + add = 2):
+# a full assembly (5 Gauss points × (force ≈ 120 + tangent: three 8×8 outer products and
+# two 4×4 pattern updates ≈ 550) per element, plus mass/assembly ≈ 350 per element and the
+# hinge/controller/constraint rows ≈ 300), a residual-only assembly (forces and M q̈ only),
+# the structured factorisation (8 node blocks: 4×4 LU with 5 right-hand sides and the fold
+# ≈ 350 each; 10×10 root LU ≈ 700), a re-solve with stored factors, and one thermal step of
+# the 8 columns (θ-method Newton on T⁴, ≈ 2 iterations × 14 nodes × ≈ 40 per column).
+FLOPS = {"assembly_full": 8 * (5 * 670 + 350) + 300, "assembly_residual": 8 * (5 * 120 + 100) + 200,
+         "factor_structured": 8 * 350 + 700, "resolve_structured": 8 * 96 + 300,
+         "factor_dense": int(2 / 3 * 42 ** 3 + 2 * 42 ** 2), "thermal_step": 8 * 2 * 14 * 40}
 
 
 def field_bytes(obj) -> int:
@@ -31,53 +56,142 @@ def field_bytes(obj) -> int:
     return total
 
 
+def _params(model: str, n: int, over: dict | None = None):
+    from tisolar.params import preset
+    # varied preload and sunrise time, as in the issue's ensemble
+    return [preset(model, {"thermal.sunrise_time": 0.03 * (k % 10),
+                           "spring.preload_angle": (0.7 + 0.1 * (k % 7) / 7) * math.pi, **(over or {})})
+            for k in range(n)]
+
+
+def _measure(params, t_sim: float, repeat: int, arch: str):
+    """(instance-steps/s, Newton/step, factorisations/step, steps, wall, compile_s, engine)."""
+    from tisolar.engine import get_engine
+    n = len(params)
+    t0 = time.perf_counter()
+    eng = get_engine(params, arch=arch)
+    eng.integrator.initialize()
+    eng.integrator.advance(0.005)
+    _ = eng.state.t.to_numpy()
+    compile_s = time.perf_counter() - t0
+    walls = []
+    for _ in range(repeat):
+        eng.model.load(params)
+        eng.integrator.initialize()
+        t1 = time.perf_counter()
+        eng.integrator.advance(t_sim)
+        _ = eng.state.t.to_numpy()   # synchronise
+        walls.append(time.perf_counter() - t1)
+    st = eng.state
+    steps = st.step_count.to_numpy()[:n].sum()
+    newton = st.newton_count.to_numpy()[:n].sum() / steps
+    facts = st.jac_count.to_numpy()[:n].sum() / steps
+    wall = statistics.median(walls)
+    return steps / wall, newton, facts, steps, wall, compile_s, eng
+
+
+def _flops_per_step(newton: float, facts: float, structured: bool, thermal: bool) -> float:
+    f = FLOPS
+    if structured:
+        per = facts * (f["assembly_full"] + f["factor_structured"]) \
+            + (newton - facts) * (f["assembly_residual"] + f["resolve_structured"])
+    else:
+        per = newton * (f["assembly_full"] + f["factor_dense"])
+    return per + (f["thermal_step"] if thermal else 0.0)
+
+
+def _dgemm_rate() -> float:
+    a = np.random.default_rng(0).standard_normal((2000, 2000))
+    a @ a
+    best = math.inf
+    for _ in range(3):
+        t0 = time.perf_counter()
+        a @ a
+        best = min(best, time.perf_counter() - t0)
+    return 2 * 2000 ** 3 / best
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--sizes", default="1,64,1024")
-    ap.add_argument("--t-sim", type=float, default=0.5, help="simulated seconds per measurement")
+    ap.add_argument("--sizes", default="256,1024,4096,8192")
+    ap.add_argument("--model", default="IJ-T-M")
+    ap.add_argument("--t-sim", type=float, default=0.3, help="simulated seconds per measurement")
     ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--lever-n", type=int, default=1024)
+    ap.add_argument("--clearance-t-sim", type=float, default=0.5)
+    ap.add_argument("--skip", default="", help="comma-separated sections to skip: scaling,levers,clearance")
     ap.add_argument("--arch", default="cpu")
     args = ap.parse_args(argv)
-    from tisolar.engine import get_engine
-    from tisolar.params import preset
-    sizes = [int(s) for s in args.sizes.split(",")]
-    rows = []
-    for n in sizes:
-        # spread the sunrise so the thermal shock hits the batch at different times
-        params = [preset("IJ-T", {"thermal.sunrise_time": 0.05 * (k % 10),
-                                  "spring.preload_angle": (0.7 + 0.1 * (k % 5) / 5) * math.pi})
-                  for k in range(n)]
-        t0 = time.perf_counter()
+    skip = set(filter(None, args.skip.split(",")))
+    cores = os.cpu_count()
+    print(f"machine: {cores} cores; arch = {args.arch}; {args.model}, h = 1e-3 s, "
+          f"{args.t_sim} s simulated per measurement, median of {args.repeat}")
+    rate = _dgemm_rate()
+    print(f"DGEMM (numpy 2000×2000, all cores): {rate / 1e9:.1f} GFLOP/s")
+
+    if "scaling" not in skip:
+        print("\n1. scaling")
+        print(f"{'N':>6} {'inst-steps/s':>13} {'efficiency':>10} {'Newton/step':>11} {'factor/step':>11} "
+              f"{'mem/inst':>9} {'compile':>8} {'GFLOP/s':>8} {'of DGEMM':>8}")
+        base = None
+        for n in [int(s) for s in args.sizes.split(",")]:
+            r, newton, facts, _, _, comp, eng = _measure(_params(args.model, n), args.t_sim, args.repeat, args.arch)
+            cap = eng.dims.instance_count
+            mem = sum(field_bytes(o) for o in (eng.model, eng.state, eng.workspace, eng.integrator)) / cap
+            base = base or r
+            fl = _flops_per_step(newton, facts, True, True) * r
+            print(f"{n:>6} {r:>13.0f} {r / base:>10.2f} {newton:>11.2f} {facts:>11.3f} {mem / 1024:>7.1f}KB "
+                  f"{comp:>7.1f}s {fl / 1e9:>8.2f} {fl / rate:>8.1%}")
+
+    if "levers" not in skip:
+        print(f"\n2. levers (N = {args.lever_n})")
+        rows = []
+        for name, over in (("dense LU, full Newton (reference)", {"integrator.linear_solver": "dense"}),
+                           ("structured solve, full Newton", {"integrator.jacobian_reuse": False}),
+                           ("structured solve + Jacobian reuse", {})):
+            r, newton, facts, _, _, _, _ = _measure(_params(args.model, args.lever_n, over), args.t_sim,
+                                                    args.repeat, args.arch)
+            structured = "dense" not in name
+            fl = _flops_per_step(newton, facts, structured, True)
+            rows.append((name, r, newton, facts, fl))
+        print(f"{'path':36s} {'inst-steps/s':>13} {'vs dense':>9} {'Newton/step':>11} {'factor/step':>11} "
+              f"{'flops/step':>10} {'of DGEMM':>8}")
+        for name, r, newton, facts, fl in rows:
+            print(f"{name:36s} {r:>13.0f} {r / rows[0][1]:>9.2f} {newton:>11.2f} {facts:>11.3f} {fl:>10.0f} "
+                  f"{fl * r / rate:>8.1%}")
+
+    if "clearance" not in skip:
+        from tisolar.engine import get_engine
+        n, t_sim = args.lever_n, args.clearance_t_sim
+        print(f"\n3. clearance joint (CJ-T-M, N = {n}, {t_sim} s)")
+        params = _params("CJ-T-M", n)
         eng = get_engine(params, arch=args.arch)
+        ig, st = eng.integrator, eng.state
+        ig.initialize()
+        ig.advance(0.005)
+        ig.initialize()
+        hmin = math.inf
+        t0 = time.perf_counter()
+        t = 0.0
+        while t < t_sim - 1e-12:
+            t = min(t + 0.01, t_sim)
+            ig.advance(t)
+            hmin = min(hmin, float(st.dt.to_numpy()[:n].min()))
+        wall_ad = time.perf_counter() - t0
+        steps_ad = st.step_count.to_numpy()[:n].sum()
+        fixed = _params("CJ-T-M", n, {"integrator.adaptive": False, "integrator.dt": hmin,
+                                      "integrator.dt_min": min(1e-7, hmin)})
+        eng = get_engine(fixed, arch=args.arch)
         eng.integrator.initialize()
-        eng.integrator.advance(0.01)
-        compile_s = time.perf_counter() - t0
-        walls, its = [], []
-        for _ in range(args.repeat):
-            eng.integrator.initialize()
-            t1 = time.perf_counter()
-            eng.integrator.advance(args.t_sim)
-            _ = eng.state.t.to_numpy()   # synchronise
-            walls.append(time.perf_counter() - t1)
-            steps = eng.state.step_count.to_numpy()[:n].sum()
-            its.append(eng.state.newton_count.to_numpy()[:n].sum() / steps)
-        wall = statistics.median(walls)
-        steps = eng.state.step_count.to_numpy()[:n].sum()
-        cap = eng.dims.instance_count
-        mem = (field_bytes(eng.model) + field_bytes(eng.state) + field_bytes(eng.workspace)
-               + field_bytes(eng.integrator)) / cap
-        rows.append(dict(N=n, capacity=cap, compile_s=compile_s, wall_s=wall, inst_steps_per_s=steps / wall,
-                         newton_per_step=statistics.median(its), wall_per_sim_s=wall / args.t_sim,
-                         mem_per_instance_kb=mem / 1024))
-    base = rows[0]["inst_steps_per_s"]
-    print(f"IJ-T, h = 1e-3 s, {args.t_sim} s simulated, median of {args.repeat}; arch = {args.arch}")
-    print(f"{'N':>6} {'inst-steps/s':>13} {'vs N=' + str(sizes[0]):>8} {'Newton/step':>11} "
-          f"{'wall/sim-s':>11} {'mem/inst':>10} {'compile':>8}")
-    for r in rows:
-        print(f"{r['N']:>6} {r['inst_steps_per_s']:>13.0f} {r['inst_steps_per_s'] / base:>8.2f} "
-              f"{r['newton_per_step']:>11.2f} {r['wall_per_sim_s']:>10.3f}s {r['mem_per_instance_kb']:>8.1f}KB "
-              f"{r['compile_s']:>7.1f}s")
-    return rows
+        t0 = time.perf_counter()
+        eng.integrator.advance(t_sim)
+        _ = eng.state.t.to_numpy()
+        wall_fx = time.perf_counter() - t0
+        steps_fx = eng.state.step_count.to_numpy()[:n].sum()
+        print(f"{'step control':30s} {'instance-s per wall-s':>21} {'steps/instance':>14}")
+        print(f"{'adaptive (Zienkiewicz–Xie)':30s} {t_sim * n / wall_ad:>21.3f} {steps_ad / n:>14.0f}")
+        print(f"{'fixed h = %.2e s (smallest)' % hmin:30s} {t_sim * n / wall_fx:>21.3f} {steps_fx / n:>14.0f}")
+        print(f"adaptive / fixed smallest step: {wall_fx / wall_ad:.2f}×")
 
 
 if __name__ == "__main__":

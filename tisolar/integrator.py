@@ -23,7 +23,7 @@ import taichi as ti
 from .dims import Dims
 from .kernels.ancf import (GAUSS_W, GAUSS_XI, ancf_element, ancf_element_energy, element_mass_pattern, hermite_d1,
                            hermite_values)
-from .kernels.linalg import bordered_tridiagonal_resolve, bordered_tridiagonal_solve_inplace, lu_solve_inplace
+from .kernels.linalg import bordered_tridiagonal_factor, bordered_tridiagonal_resolve, lu_solve_inplace
 from .kernels.contact import contact_force_local, contact_kinematics
 from .kernels.thermal import STEFAN_BOLTZMANN, solar_flux, thomas_solve_inplace
 from .kernels.wear import archard_increment
@@ -377,24 +377,23 @@ class GeneralizedAlpha:
                 ev[a] = self.q[i, base + a]
                 acc[a] = self.acc[i, base + a]
             _, fel, kel = ancf_element(ev, l, p.ea, p.ei, eps_t, kap_t, with_matrix)
-            # unrolled: the 8×8 block stays in registers (a runtime loop indexes the local
-            # matrix dynamically, through memory)
+            # runtime loops over the 8×8 block (unrolling them keeps it in registers but
+            # more than doubles the compile time of every kernel that assembles)
             rl = p.rho_a * l
-            for k in ti.static(range(4)):
-                for d in ti.static(range(2)):
-                    a = 2 * k + d
-                    r_a = s * fel[a]
-                    for m in ti.static(range(4)):
-                        mkm = rl * _MASS_PATTERN[k][m] * (l if k % 2 == 1 else 1.0) * (l if m % 2 == 1 else 1.0)
-                        r_a += s * mkm * acc[2 * m + d]
-                    self.rhs[i, base + a] += r_a
+            for a in range(8):
+                k = a // 2
+                d = a % 2
+                sk = 1.0 if k % 2 == 0 else l
+                r_a = s * fel[a]
+                for b in range(8):
+                    mkm = 0.0
+                    if b % 2 == d:
+                        m = b // 2
+                        mkm = rl * self.model.mass_pattern[k, m] * sk * (1.0 if m % 2 == 0 else l)
+                        r_a += s * mkm * acc[b]
                     if with_matrix == 1:
-                        for b in ti.static(range(8)):
-                            mkm = 0.0
-                            if ti.static(b % 2 == d):
-                                mkm = rl * _MASS_PATTERN[k][b // 2] * (l if k % 2 == 1 else 1.0) \
-                                    * (l if (b // 2) % 2 == 1 else 1.0)
-                            self.mat[i, base + a, base + b] += ck * kel[a, b] + cm * mkm
+                        self.mat[i, base + a, base + b] += ck * kel[a, b] + cm * mkm
+                self.rhs[i, base + a] += r_a
         # hinge mechanisms act on the deployment angle φ(θ, s_x, s_y)
         if p.spring_on == 1 or p.latch_on == 1:
             idx = ti.Vector([2, 5, 6])
@@ -603,14 +602,23 @@ class GeneralizedAlpha:
                     self.lam[i, k] = self.rhs[i, self.nq + k]
 
     @ti.func
-    def solve_iteration_matrix(self, i):
-        """mat[i] x = rhs[i], x → rhs[i], by the instance's linear solver; 1 if singular.
-        The structured solver leaves its factors in mat[i] (see newton_step)."""
+    def factor_iteration_matrix(self, i):
+        """Dense LU: solves mat[i] x = rhs[i] (x → rhs[i]) as it factorises; structured:
+        factorises mat[i] in place for :meth:`resolve`. Returns 1 if singular."""
         bad = 0
         if self.model.par[i].dense_solver == 1:
             bad = lu_solve_inplace(self.mat, self.rhs, i, self.ns)
         else:
-            bad = bordered_tridiagonal_solve_inplace(self.mat, self.rhs, self.pivots, i, self.n_elem, self.nq)
+            bad = bordered_tridiagonal_factor(self.mat, self.pivots, i, self.n_elem, self.nq)
+        return bad
+
+    @ti.func
+    def solve_iteration_matrix(self, i):
+        """mat[i] x = rhs[i], x → rhs[i], by the instance's linear solver; 1 if singular.
+        The structured solver leaves its factors in mat[i] (see newton_step)."""
+        bad = self.factor_iteration_matrix(i)
+        if bad == 0 and self.model.par[i].dense_solver == 0:
+            bordered_tridiagonal_resolve(self.mat, self.rhs, self.pivots, i, self.n_elem, self.nq)
         return bad
 
     @ti.func
@@ -650,15 +658,15 @@ class GeneralizedAlpha:
         d_prev = 0.0
         while it < p.newton_max_iter and ok == 0:
             bad = 0
-            if reuse == 1:
-                self.assemble(i, t1, cm, h * ga, s, s, 1.0, MODE_STEP, 0)
-                bordered_tridiagonal_resolve(self.mat, self.rhs, self.pivots, i, self.n_elem, self.nq)
-            else:
-                self.assemble(i, t1, cm, h * ga, s, s, 1.0, MODE_STEP, 1)
-                bad = self.solve_iteration_matrix(i)
+            # one call site with a runtime flag: Taichi inlines every call of assemble
+            self.assemble(i, t1, cm, h * ga, s, s, 1.0, MODE_STEP, 1 - reuse)
+            if reuse == 0:
+                bad = self.factor_iteration_matrix(i)
                 if bad == 0 and p.dense_solver == 0:
                     self.jac_h[i] = h
                 self.jac_count[i] += 1
+            if bad == 0 and p.dense_solver == 0:
+                bordered_tridiagonal_resolve(self.mat, self.rhs, self.pivots, i, self.n_elem, self.nq)
             it += 1
             if bad != 0:
                 reason = FailReason.SINGULAR_MATRIX

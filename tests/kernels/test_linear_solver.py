@@ -95,11 +95,27 @@ def test_structured_solve_flags_a_singular_system():
 # stops before the impacts
 @pytest.mark.parametrize("model,t_end", [("IJ-T-M", 0.6), ("CJ-M", 0.1)])
 def test_trajectories_agree_between_solvers(model, t_end):
-    res = simulate([preset(model, {"integrator.linear_solver": s}) for s in ("structured", "dense")],
-                   t_end=t_end, output_dt=0.05)
+    over = ({"integrator.linear_solver": "dense"}, {"integrator.jacobian_reuse": False}, {},
+            {"integrator.linear_solver": "dense", "integrator.error_tol": 1e-10})
+    res = simulate([preset(model, o) for o in over], t_end=t_end, output_dt=0.05)
     ts = res.timeseries
-    a = ts[ts.instance == 0].reset_index(drop=True)
-    b = ts[ts.instance == 1].reset_index(drop=True)
+    dense, full, reuse, fine = (ts[ts.instance == k].reset_index(drop=True) for k in range(4))
+    # same Newton iterates, another elimination order: round-off only
     for ch, tol in (("body_theta", 1e-12), ("tip_y_rel", 1e-11), ("deploy_angle", 1e-12)):
-        assert np.abs(a[ch] - b[ch]).max() <= tol, ch
-    assert res.summary.loc[0, "steps"] == res.summary.loc[1, "steps"]
+        assert np.abs(full[ch] - dense[ch]).max() <= tol, ch
+    s = res.summary
+    assert s.loc[0, "steps"] == s.loc[1, "steps"]
+    assert s.loc[0, "jacobian_factorizations"] == s.loc[0, "newton_iterations"]
+    if model == "IJ-T-M":
+        # fixed step: modified Newton converges to the same tolerance (1e-10 of max|q|)
+        # by other iterates
+        for ch, tol in (("body_theta", 1e-9), ("tip_y_rel", 1e-8), ("deploy_angle", 1e-8)):
+            assert np.abs(reuse[ch] - dense[ch]).max() <= tol, ch
+        assert s.loc[2, "jacobian_factorizations"] < 0.2 * s.loc[2, "newton_iterations"]
+    else:
+        # adaptive step: other iterates change the accepted step sequence, so the runs
+        # differ by the integration error — less than the dense run's own, measured
+        # against a run at 1/100 of the error tolerance
+        for ch in ("body_theta", "tip_y_rel", "deploy_angle"):
+            own = np.abs(dense[ch] - fine[ch]).max()
+            assert np.abs(reuse[ch] - dense[ch]).max() <= 2 * own, ch

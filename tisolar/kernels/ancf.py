@@ -123,13 +123,21 @@ def ancf_element(e: ti.template(), l: ti.f64, ea: ti.f64, ei: ti.f64,
         # outer products of 8-vectors, ∂²a = 2 (n1 n1ᵀ ⊗ I₂) and ∂²g = (n1 n2ᵀ − n2 n1ᵀ) ⊗ J
         # are constant patterns whose 4×4 factors are summed over the Gauss points first
         if want_tangent == 1:
-            stiff += w * ((0.25 * ea + s_b * c3) * da.outer_product(da) + ei * dk.outer_product(dk)
-                          + s_b * c1 * (dg.outer_product(da) + da.outer_product(dg)))
-            p_aa += (2.0 * w * (0.5 * s_ax + s_b * c2)) * n1.outer_product(n1)
-            p_gg += (w * s_b * a32) * (n1.outer_product(n2) - n2.outer_product(n1))
+            # runtime loops: unrolled 8×8 outer products compile several times slower
+            ca = w * (0.25 * ea + s_b * c3)
+            cb = w * s_b * c1
+            cpa = 2.0 * w * (0.5 * s_ax + s_b * c2)
+            cpg = w * s_b * a32
+            for p in range(8):
+                for q in range(8):
+                    stiff[p, q] += ca * da[p] * da[q] + w * ei * dk[p] * dk[q] + cb * (dg[p] * da[q] + da[p] * dg[q])
+            for k in range(4):
+                for m in range(4):
+                    p_aa[k, m] += cpa * n1[k] * n1[m]
+                    p_gg[k, m] += cpg * (n1[k] * n2[m] - n2[k] * n1[m])
     if want_tangent == 1:
-        for k in ti.static(range(4)):
-            for m in ti.static(range(4)):
+        for k in range(4):
+            for m in range(4):
                 stiff[2 * k, 2 * m] += p_aa[k, m]
                 stiff[2 * k + 1, 2 * m + 1] += p_aa[k, m]
                 stiff[2 * k, 2 * m + 1] += p_gg[k, m]

@@ -2,7 +2,7 @@
 
 import taichi as ti
 
-__all__ = ["lu_solve_inplace", "bordered_tridiagonal_solve_inplace", "bordered_tridiagonal_resolve"]
+__all__ = ["lu_solve_inplace", "bordered_tridiagonal_factor", "bordered_tridiagonal_resolve"]
 
 
 @ti.func
@@ -58,11 +58,11 @@ def _root_index(j, nq):
 
 
 @ti.func
-def bordered_tridiagonal_solve_inplace(a: ti.template(), b: ti.template(), piv: ti.template(), i: ti.i32,
-                                       n_elem: ti.i32, nq: ti.i32) -> ti.i32:
-    """Factorise the spacecraft's iteration matrix a[i] by its structure and solve
-    a[i] x = b[i], x → b[i]; the factors stay in a[i] and piv[i] for
-    :func:`bordered_tridiagonal_resolve` (later right-hand sides, same matrix).
+def bordered_tridiagonal_factor(a: ti.template(), piv: ti.template(), i: ti.i32,
+                                n_elem: ti.i32, nq: ti.i32) -> ti.i32:
+    """Factorise the spacecraft's iteration matrix a[i] by its structure, in place; the
+    factors and piv[i] then solve any right-hand side with
+    :func:`bordered_tridiagonal_resolve`.
 
     The unknowns are ordered body (3), panel nodes 0 … n_elem (4 each), multipliers (3).
     Panel node k ≥ 1 couples only to nodes k ± 1 (the ANCF mass and tangent are
@@ -90,7 +90,7 @@ def bordered_tridiagonal_solve_inplace(a: ti.template(), b: ti.template(), piv: 
         k = n_elem - kk
         r0 = 3 + 4 * k      # rows/columns of node k
         p0 = r0 - 4         # of node k − 1
-        # D̃_k [G_k | g_k] = [O_{k,k−1} | b_k]
+        # D̃_k G_k = O_{k,k−1}
         for c in range(4):
             pc = c
             amax = ti.abs(a[i, r0 + c, r0 + c])
@@ -167,16 +167,14 @@ def bordered_tridiagonal_solve_inplace(a: ti.template(), b: ti.template(), piv: 
                         for c in range(k + 1, 10):
                             cr = _root_index(c, nq)
                             a[i, rr, cr] -= f * a[i, kr, cr]
-    if bad == 0:
-        bordered_tridiagonal_resolve(a, b, piv, i, n_elem, nq)
     return bad
 
 
 @ti.func
 def bordered_tridiagonal_resolve(a: ti.template(), b: ti.template(), piv: ti.template(), i: ti.i32,
                                  n_elem: ti.i32, nq: ti.i32):
-    """x → b[i] for a new right-hand side with the factors left by
-    :func:`bordered_tridiagonal_solve_inplace` (≈ 10³ flops for 8 elements)."""
+    """a[i] x = b[i], x → b[i], with the factors left by :func:`bordered_tridiagonal_factor`
+    (≈ 10³ flops for 8 elements)."""
     for kk in range(n_elem):
         k = n_elem - kk
         r0 = 3 + 4 * k
