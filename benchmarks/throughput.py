@@ -11,9 +11,11 @@ figure is the median of --repeat runs):
 2. **Levers** at N = --lever-n: the dense LU with full Newton (the reference path), the
    structured bordered block-tridiagonal solve with full Newton, and the structured solve
    with Jacobian reuse (modified Newton, the default).
-3. **Clearance** — CJ-T-M at N = --lever-n: simulated instance-seconds per wall-second
-   with the adaptive step, and with the batch forced to a fixed step equal to the smallest
-   step the adaptive run was seen to take (its step sizes sampled every 10 ms).
+3. **Clearance** — CJ-T-M at N = --clearance-n: simulated instance-seconds per
+   wall-second with the adaptive step, and with the batch forced to a fixed step equal to
+   the smallest step the adaptive run was seen to take (its step sizes sampled every 10 ms;
+   the fixed-step run is timed over a shorter span, its cost per simulated second being
+   constant).
 4. **Roofline** — estimated flops per instance-step (from the operation counts of the
    formulae, see FLOPS below) and the achieved fraction of this machine's DGEMM rate,
    measured with numpy in the same run.
@@ -118,7 +120,8 @@ def main(argv=None):
     ap.add_argument("--t-sim", type=float, default=0.3, help="simulated seconds per measurement")
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--lever-n", type=int, default=1024)
-    ap.add_argument("--clearance-t-sim", type=float, default=0.5)
+    ap.add_argument("--clearance-n", type=int, default=256)
+    ap.add_argument("--clearance-t-sim", type=float, default=0.3)
     ap.add_argument("--skip", default="", help="comma-separated sections to skip: scaling,levers,clearance")
     ap.add_argument("--arch", default="cpu")
     args = ap.parse_args(argv)
@@ -162,8 +165,8 @@ def main(argv=None):
 
     if "clearance" not in skip:
         from tisolar.engine import get_engine
-        n, t_sim = args.lever_n, args.clearance_t_sim
-        print(f"\n3. clearance joint (CJ-T-M, N = {n}, {t_sim} s)")
+        n, t_sim = args.clearance_n, args.clearance_t_sim
+        print(f"\n3. clearance joint (CJ-T-M, N = {n}, {t_sim} s from rest)")
         params = _params("CJ-T-M", n)
         eng = get_engine(params, arch=args.arch)
         ig, st = eng.integrator, eng.state
@@ -179,19 +182,26 @@ def main(argv=None):
             hmin = min(hmin, float(st.dt.to_numpy()[:n].min()))
         wall_ad = time.perf_counter() - t0
         steps_ad = st.step_count.to_numpy()[:n].sum()
+        facts_ad = st.jac_count.to_numpy()[:n].sum() / st.newton_count.to_numpy()[:n].sum()
+        # a fixed step costs the same per simulated second throughout: time a shorter span
+        t_fix = min(t_sim, 400 * hmin)
         fixed = _params("CJ-T-M", n, {"integrator.adaptive": False, "integrator.dt": hmin,
                                       "integrator.dt_min": min(1e-7, hmin)})
         eng = get_engine(fixed, arch=args.arch)
         eng.integrator.initialize()
+        eng.integrator.advance(min(t_fix, 10 * hmin))
+        eng.integrator.initialize()
         t0 = time.perf_counter()
-        eng.integrator.advance(t_sim)
+        eng.integrator.advance(t_fix)
         _ = eng.state.t.to_numpy()
         wall_fx = time.perf_counter() - t0
         steps_fx = eng.state.step_count.to_numpy()[:n].sum()
-        print(f"{'step control':30s} {'instance-s per wall-s':>21} {'steps/instance':>14}")
-        print(f"{'adaptive (Zienkiewicz–Xie)':30s} {t_sim * n / wall_ad:>21.3f} {steps_ad / n:>14.0f}")
-        print(f"{'fixed h = %.2e s (smallest)' % hmin:30s} {t_sim * n / wall_fx:>21.3f} {steps_fx / n:>14.0f}")
-        print(f"adaptive / fixed smallest step: {wall_fx / wall_ad:.2f}×")
+        print(f"{'step control':34s} {'instance-s per wall-s':>21} {'steps per sim-s':>15}")
+        print(f"{'adaptive (Zienkiewicz–Xie)':34s} {t_sim * n / wall_ad:>21.3f} {steps_ad / n / t_sim:>15.0f}")
+        print(f"{'fixed h = %.2e s (the smallest)' % hmin:34s} {t_fix * n / wall_fx:>21.3f} "
+              f"{steps_fx / n / t_fix:>15.0f}   (timed over {t_fix:.3g} s)")
+        print(f"adaptive / fixed smallest step: {(t_sim / wall_ad) / (t_fix / wall_fx):.1f}×; "
+              f"adaptive run factorised the matrix in {facts_ad:.0%} of its Newton iterations")
 
 
 if __name__ == "__main__":

@@ -12,8 +12,12 @@ BISTOP on an ANCF slope angle), which makes its steps slower than a model withou
 functions; the issue's reference figure for Exudyn (38,000 serial / 71,000 on 2 processes
 instance-steps/s) is printed beside our measurement.
 
+tisolar is also run at larger steps (--tisolar-h): the issue's criterion is the accuracy
+of Exudyn's h = 1e-3 run (1e-5 rad, 1e-4 m), not the step size, and the figure of merit is
+simulated instance-seconds per wall-second.
+
 Command (needs the peer extra: pip install -e ".[peer]"):
-    python benchmarks/vs_exudyn.py [--n 256] [--t-sim 2.0]
+    python benchmarks/vs_exudyn.py [--n 256] [--t-sim 2.0] [--tisolar-h 1e-3,2e-3,4e-3]
 """
 from __future__ import annotations
 
@@ -41,6 +45,7 @@ def main(argv=None):
     ap.add_argument("--n", type=int, default=256, help="tisolar batch size")
     ap.add_argument("--t-sim", type=float, default=2.0, help="simulated seconds per instance")
     ap.add_argument("--exudyn-n", type=int, default=4, help="instances for the Exudyn measurements")
+    ap.add_argument("--tisolar-h", default="1e-3,2e-3,4e-3", help="tisolar step sizes to measure")
     args = ap.parse_args(argv)
     import exudyn_peer as peer
     from tisolar.runner import simulate
@@ -58,31 +63,49 @@ def main(argv=None):
         t0 = time.perf_counter()
         pool.starmap(_exudyn_one, [(s, t_sim, h) for s in sunrise])
         ex_pool = args.exudyn_n * steps / (time.perf_counter() - t0)
-    # (c) tisolar, one batch (the same instances, repeated to n)
+    # (c) tisolar, one batch (the same instances, repeated to n), at each step size asked for
     params = [peer.case_params("B", t_sim).replace({"thermal.sunrise_time": sunrise[k % len(sunrise)]})
               for k in range(args.n)]
     simulate(params[:1], t_end=0.01)                                        # compile / load
-    res = simulate(params, t_end=t_sim, output_dt=0.01)
-    ti_batch = args.n * steps / res.wall_time
-    # accuracy against a step-converged reference of instance 0
     ref = simulate(params[0].replace({"integrator.dt": 2.5e-4}), t_end=t_sim, output_dt=0.01).instance(0)
-    mine = res.instance(0)
+
+    def error(t, th, tip):
+        return (np.max(np.abs(np.interp(ref["t"], t, th) - ref["body_theta"])),
+                np.max(np.abs(np.interp(ref["t"], t, tip) - ref["tip_y"])))
+
+    rows = []
+    for ht in [float(x) for x in args.tisolar_h.split(",")]:
+        ps = [p.replace({"integrator.dt": ht}) for p in params]
+        simulate(ps[:1], t_end=0.01)
+        res = simulate(ps, t_end=t_sim, output_dt=0.01)
+        mine = res.instance(0)
+        dth, dtip = error(mine["t"], mine["body_theta"], mine["tip_y"])
+        rows.append((ht, args.n * t_sim / res.wall_time, dth, dtip))
     _, et, etip, eth = serial[0]
-    acc = {
-        "tisolar": (np.max(np.abs(mine["body_theta"] - ref["body_theta"])), np.max(np.abs(mine["tip_y"] - ref["tip_y"]))),
-        "Exudyn": (np.max(np.abs(np.interp(ref["t"], et, eth) - ref["body_theta"])),
-                   np.max(np.abs(np.interp(ref["t"], et, etip) - ref["tip_y"]))),
-    }
-    print(f"ideal-joint spacecraft, h = {h} s, {t_sim} s simulated, {cores} cores")
-    print(f"{'runner':34s} {'instance-steps/s':>16s} {'vs Exudyn pool':>15s}")
-    for name, v in ((f"Exudyn serial ({args.exudyn_n} instances)", ex_serial),
-                    (f"Exudyn pool of {cores} processes", ex_pool),
-                    (f"tisolar batch of {args.n}", ti_batch)):
-        print(f"{name:34s} {v:16.0f} {v / ex_pool:15.2f}")
-    print(f"{'issue #7 reference: Exudyn 2 procs':34s} {71000:16.0f} {71000 / ex_pool:15.2f}")
-    print(f"tisolar / issue's Exudyn 2-process figure: {ti_batch / 71000:.2f}")
-    for k, (dth, dtip) in acc.items():
-        print(f"accuracy {k:8s}: max |Δθ| = {dth:.2e} rad (target 1e-5), max |Δtip y| = {dtip:.2e} m (target 1e-4)")
+    ex_err = error(et, eth, etip)
+    print(f"ideal-joint spacecraft (case B), {t_sim} s simulated, {cores} cores; accuracy against "
+          f"tisolar at h = 2.5e-4 s (targets: 1e-5 rad, 1e-4 m)")
+    print(f"{'runner':40s} {'h [s]':>7s} {'inst-s/wall-s':>13s} {'vs Exudyn pool':>15s} {'max|Δθ| rad':>12s} "
+          f"{'max|Δtip y| m':>13s}")
+    ex_pool_s = ex_pool * h
+    for name, v in ((f"Exudyn serial ({args.exudyn_n} instances)", ex_serial * h),
+                    (f"Exudyn pool of {cores} processes", ex_pool_s)):
+        print(f"{name:40s} {h:7.0e} {v:13.2f} {v / ex_pool_s:15.2f} {ex_err[0]:12.2e} {ex_err[1]:13.2e}")
+    print(f"{'issue #7 reference: Exudyn 2 procs':40s} {h:7.0e} {71000 * h:13.2f} {71000 * h / ex_pool_s:15.2f}")
+    best = None
+    for ht, v, dth, dtip in rows:
+        ok = dth <= 1e-5 and dtip <= 1e-4
+        if ok and (best is None or v > best[1]):
+            best = (ht, v)
+        print(f"{'tisolar batch of %d' % args.n:40s} {ht:7.0e} {v:13.2f} {v / ex_pool_s:15.2f} {dth:12.2e} "
+              f"{dtip:13.2e}{'' if ok else '  (misses the accuracy target)'}")
+    v1 = next(v for ht, v, _, _ in rows if abs(ht - h) < 1e-15) if any(abs(r[0] - h) < 1e-15 for r in rows) else None
+    if v1 is not None:
+        print(f"tisolar at h = {h:g} s vs the Exudyn pool measured here: {v1 / ex_pool_s:.2f}×; "
+              f"vs the issue's 71,000 figure: {v1 / (71000 * h):.2f}×")
+    if best is not None:
+        print(f"tisolar at its largest step meeting the targets (h = {best[0]:g} s): {best[1] / ex_pool_s:.2f}× the "
+              f"Exudyn pool measured here, {best[1] / (71000 * h):.2f}× the issue's 71,000 figure")
 
 
 if __name__ == "__main__":

@@ -859,8 +859,11 @@ class GeneralizedAlpha:
 
     @ti.kernel
     def _assemble_all(self, n_active: ti.i32, t: ti.f64, cm: ti.f64, cc: ti.f64, ck: ti.f64, s: ti.f64):
-        """Assemble (without solving) for every instance: tests and modal analysis."""
+        """Assemble (without solving) for every instance: tests and modal analysis. The
+        whole matrix is cleared first, so entries outside the structure read as zero for
+        either solver (the structured assembly clears only the structure)."""
         for i in range(n_active):
+            self.zero_system(i, 1)
             self.refresh_element_loads(i, t)
             self.assemble(i, t, cm, cc, ck, s, 1.0, MODE_STEP)
 

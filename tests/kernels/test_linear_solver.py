@@ -62,12 +62,10 @@ def test_structured_solve_matches_dense_and_numpy(rng, t, cm, cc, ck, s):
         f.from_numpy(a)
     mat, rhs = eng.integrator.assemble_all(t, cm, cc, ck, s)
     m = len(params) // 2
-    # the dense copies clear the whole matrix, so their zeros outside the structure are
-    # the assembly's; the structured copies clear (and read) only the structure
     mask = _structure_mask(eng.dims.elem_count)
     dense = mat[m:]
-    assert np.all(dense[:, ~mask] == 0.0), "an entry outside the bordered block-tridiagonal structure"
-    assert np.array_equal(mat[:m][:, mask], dense[:, mask]) and np.array_equal(rhs[:m], rhs[m:])
+    assert np.all(mat[:, ~mask] == 0.0), "an entry outside the bordered block-tridiagonal structure"
+    assert np.array_equal(mat[:m], dense) and np.array_equal(rhs[:m], rhs[m:])
     ref = np.linalg.solve(dense, rhs[m:, :, None])[..., 0]
     cond = np.linalg.cond(dense)
     x, bad = eng.integrator.solve_all()
