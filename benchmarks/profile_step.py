@@ -1,0 +1,112 @@
+"""Where a step's time goes: each part of the integrator timed alone on a batch.
+
+Shows: core-microseconds per instance (wall × cores / N) of the parts of one generalized-α
+step of the IJ-T-M preset at N = --n — full assembly (matrix + right-hand side), residual-
+only assembly, structured factorisation, re-solve with stored factors, dense LU, one
+thermal FEM step of the columns — and, for comparison, one whole step as measured by
+advance(). Each part runs in its own kernel over the batch, repeated --repeat times on a
+state taken from a running simulation.
+
+Command:
+    python benchmarks/profile_step.py [--n 1024] [--repeat 50]
+"""
+
+import argparse
+import math
+import os
+import time
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--n", type=int, default=1024)
+    ap.add_argument("--repeat", type=int, default=50)
+    ap.add_argument("--model", default="IJ-T-M")
+    args = ap.parse_args(argv)
+    import taichi as ti
+
+    from tisolar.engine import get_engine
+    from tisolar.integrator import MODE_STEP
+    from tisolar.kernels.linalg import bordered_tridiagonal_factor, bordered_tridiagonal_resolve, lu_solve_inplace
+    from tisolar.params import preset
+    n = args.n
+    params = [preset(args.model, {"thermal.sunrise_time": 0.03 * (k % 10),
+                                  "spring.preload_angle": (0.7 + 0.1 * (k % 7) / 7) * math.pi}) for k in range(n)]
+    eng = get_engine(params)
+    ig = eng.integrator
+    ig.initialize()
+    ig.advance(0.3)                       # a state in the middle of the sunrise and the drive
+    h, t = 1e-3, 0.3
+    p0 = params[0]
+    s = h * h * 0.25 * (1 + 0.0) ** 2     # order of h²β: only the cost matters here
+
+    @ti.kernel
+    def assemble(with_matrix: ti.i32):
+        for i in range(n):
+            ig.assemble(i, t, 1.0, h * 0.5, s, s, 1.0, MODE_STEP, with_matrix)
+
+    @ti.kernel
+    def factor():
+        for i in range(n):
+            bordered_tridiagonal_factor(ig.mat, ig.pivots, i, ig.n_elem, ig.nq)
+
+    @ti.kernel
+    def resolve():
+        for i in range(n):
+            bordered_tridiagonal_resolve(ig.mat, ig.rhs, ig.pivots, i, ig.n_elem, ig.nq)
+
+    @ti.kernel
+    def dense_lu():
+        for i in range(n):
+            lu_solve_inplace(ig.mat, ig.rhs, i, ig.ns)
+
+    @ti.kernel
+    def thermal():
+        for i in range(n):
+            ig.save_temperatures(i)
+            ig.advance_columns(i, t, h)
+
+    def timed(fn, *a, before=None):
+        if before:
+            before()
+        fn(*a)                            # compile
+        total = 0.0
+        for _ in range(args.repeat):
+            if before:
+                before()
+            ti.sync()
+            t0 = time.perf_counter()
+            fn(*a)
+            ti.sync()
+            total += time.perf_counter() - t0
+        return total / args.repeat * (os.cpu_count() or 1) / n * 1e6
+
+    cores = os.cpu_count() or 1
+    rows = [("full assembly (matrix + rhs)", timed(assemble, 1)),
+            ("residual-only assembly", timed(assemble, 0)),
+            ("structured factorisation", timed(factor, before=lambda: assemble(1))),
+            ("re-solve with stored factors", timed(resolve, before=lambda: (assemble(1), factor(), assemble(0)))),
+            ("dense LU (reference path)", timed(dense_lu, before=lambda: ig.assemble_all(t, 1.0, h * 0.5, s, s))),
+            ("thermal FEM step (8 columns)", timed(thermal) if p0.thermal.load == "fem" else 0.0)]
+    ig.initialize()
+    ig.advance(0.3)
+    st = eng.state
+    s0 = st.step_count.to_numpy()[:n].sum()
+    t0 = time.perf_counter()
+    ig.advance(0.5)
+    _ = st.t.to_numpy()
+    wall = time.perf_counter() - t0
+    steps = st.step_count.to_numpy()[:n].sum() - s0
+    whole = wall * cores / steps * 1e6
+    print(f"{args.model}, N = {n}, {cores} cores: core-µs per instance")
+    for name, us in rows:
+        print(f"  {name:32s} {us:8.2f}")
+    print(f"  {'one whole step (advance)':32s} {whole:8.2f}   ({steps / wall:.0f} instance-steps/s)")
+    res = next(us for name, us in rows if name.startswith("residual"))
+    rs = next(us for name, us in rows if name.startswith("re-solve"))
+    th = next((us for name, us in rows if name.startswith("thermal")), 0.0)
+    print(f"  model of a reused-matrix step: 2 × (residual + re-solve) + thermal = {2 * (res + rs) + th:.2f}")
+
+
+if __name__ == "__main__":
+    main()
