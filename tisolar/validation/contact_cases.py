@@ -158,7 +158,7 @@ def case_clearance_dt_convergence(ctx):
 
     The pin rattles between the sleeve walls: single impacts are chaotic, so a single peak
     changes with any change of the step sequence (even a reordering of floating-point
-    operations; over members differing by 1e-6 in friction, σ/mean ≈ 12 %, docs/clearance.md).
+    operations; over members differing by 1e-6 in friction, σ/mean ≈ 10–12 %, docs/clearance.md).
     The record therefore compares means over 24 such members at dt_max = 1e-3 s and 5e-4 s: a
     difference of two 24-member means has σ ≈ 12 %·√(2/24) ≈ 3.5 %, and the 10 % bound is ~3σ.
     """
