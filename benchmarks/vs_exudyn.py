@@ -99,7 +99,7 @@ def main(argv=None):
             best = (ht, v)
         print(f"{'tisolar batch of %d' % args.n:40s} {ht:7.0e} {v:13.2f} {v / ex_pool_s:15.2f} {dth:12.2e} "
               f"{dtip:13.2e}{'' if ok else '  (misses the accuracy target)'}")
-    v1 = next(v for ht, v, _, _ in rows if abs(ht - h) < 1e-15) if any(abs(r[0] - h) < 1e-15 for r in rows) else None
+    v1 = next((v for ht, v, _, _ in rows if abs(ht - h) < 1e-15), None)
     if v1 is not None:
         print(f"tisolar at h = {h:g} s vs the Exudyn pool measured here: {v1 / ex_pool_s:.2f}×; "
               f"vs the issue's 71,000 figure: {v1 / (71000 * h):.2f}×")

@@ -12,8 +12,10 @@ by h²β so the iteration matrix
     [ M (1−α_m)/(1−α_f) + hγ C + h²β (K + (Φ_qᵀλ)_q)   Φ_qᵀ ]
     [ Φ_q                                             0    ]
 
-is O(1) in both blocks (Bottasso, Bauchau & Cardona 2007). It is solved by dense LU with
-partial pivoting inside the instance's thread. A step whose Newton loop fails is retried
+is O(1) in both blocks (Bottasso, Bauchau & Cardona 2007). It is solved inside the
+instance's thread by its structure (the panel's block-tridiagonal part condensed onto the
+root block, kernels/linalg.py), or by dense LU with partial pivoting as the reference, and
+its factors are reused across iterations and steps while Newton contracts (newton_step). A step whose Newton loop fails is retried
 with h/2; below ``dt_min`` the instance is marked FAILED with a reason and the batch goes on.
 """
 
@@ -21,9 +23,10 @@ import numpy as np
 import taichi as ti
 
 from .dims import Dims
-from .kernels.ancf import (GAUSS_W, GAUSS_XI, ancf_element, ancf_element_energy, element_mass_pattern, hermite_d1,
+from .kernels.ancf import (GAUSS_W, GAUSS_XI, ancf_element, ancf_element_energy, hermite_d1,
                            hermite_values)
-from .kernels.linalg import bordered_tridiagonal_factor, bordered_tridiagonal_resolve, lu_solve_inplace
+from .kernels.linalg import (ROOT_SIZE, bordered_tridiagonal_factor, bordered_tridiagonal_resolve,
+                             lu_solve_inplace, root_index)
 from .kernels.contact import contact_force_local, contact_kinematics
 from .kernels.thermal import STEFAN_BOLTZMANN, solar_flux, thomas_solve_inplace
 from .kernels.wear import archard_increment
@@ -41,7 +44,6 @@ MODE_INIT = 1   # consistent initial accelerations: unknowns (q̈, λ)
 _SPREAD = 512    # virtual loop indices per instance (see _advance)
 _GROW_AFTER = 8  # consecutive accepted steps before a reduced dt is doubled again
 _REUSE_CONTRACTION = 0.1   # slowest accepted contraction of a reused iteration matrix
-_MASS_PATTERN = element_mass_pattern().tolist()   # compile-time constants of the element mass
 
 
 @ti.data_oriented
@@ -314,22 +316,19 @@ class GeneralizedAlpha:
 
     # --------------------------------------------------------------- assembly
     @ti.func
-    def zero_system(self, i, dense):
-        """Clear rhs[i] and mat[i]: all of it for the dense LU, only the bordered
-        block-tridiagonal structure for the structured solve (which reads nothing else):
-        the structure is a quarter of the 42×42 entries, and clearing the rest every
-        iteration was a third of the assembly time."""
-        for r in range(self.ns):
-            self.rhs[i, r] = 0.0
+    def zero_matrix(self, i, dense):
+        """Clear mat[i]: all of it for the dense LU, only the bordered block-tridiagonal
+        structure for the structured solve (which reads nothing else): the structure is a
+        quarter of the 42×42 entries, and clearing the rest every iteration was a third of
+        the assembly time."""
         if dense == 1:
             for r in range(self.ns):
                 for c in range(self.ns):
                     self.mat[i, r, c] = 0.0
         else:
-            for r in range(10):
-                rr = r if r < 7 else self.nq + r - 7
-                for c in range(10):
-                    self.mat[i, rr, c if c < 7 else self.nq + c - 7] = 0.0
+            for r in range(ROOT_SIZE):
+                for c in range(ROOT_SIZE):
+                    self.mat[i, root_index(r, self.nq), root_index(c, self.nq)] = 0.0
             for k in range(1, self.n_elem + 1):
                 r0 = 3 + 4 * k
                 for r in ti.static(range(4)):
@@ -353,12 +352,11 @@ class GeneralizedAlpha:
         """
         p = self.model.par[i]
         nq = self.nq
+        for r in range(self.ns):
+            self.rhs[i, r] = 0.0
         if with_matrix == 1:
-            self.zero_system(i, p.dense_solver)
+            self.zero_matrix(i, p.dense_solver)
             self.jac_h[i] = 0.0     # mat[i] no longer holds a factorisation
-        else:
-            for r in range(self.ns):
-                self.rhs[i, r] = 0.0
         # body inertia, diag(m, m, J)
         for j in ti.static(range(3)):
             mj = p.body_mass if j < 2 else p.body_inertia
@@ -650,10 +648,11 @@ class GeneralizedAlpha:
         # earlier step of the same size — is reused while the corrections contract by at
         # least a factor _REUSE_CONTRACTION per iteration; a fresh one is built when the
         # step size changed, at the first sign of slow contraction, or always with
-        # jacobian_reuse off or the dense solver. The converged state is the same (same
-        # residual, same tolerance); only the iteration count changes.
+        # jacobian_reuse off or the dense solver. The converged state meets the same Newton
+        # tolerance; only the iterates and their count change.
+        can_reuse = p.jacobian_reuse == 1 and p.dense_solver == 0
         reuse = 0
-        if p.jacobian_reuse == 1 and p.dense_solver == 0 and self.jac_h[i] == h:
+        if can_reuse and self.jac_h[i] == h:
             reuse = 1
         d_prev = 0.0
         while it < p.newton_max_iter and ok == 0:
@@ -691,7 +690,7 @@ class GeneralizedAlpha:
                     ok = 1
                 elif reuse == 1 and d_prev > 0.0 and dmax > _REUSE_CONTRACTION * d_prev:
                     reuse = 0       # stale matrix converging too slowly: rebuild it
-                elif p.jacobian_reuse == 1 and p.dense_solver == 0:
+                elif can_reuse:
                     reuse = 1
                 d_prev = dmax
         return ok, reason, it
@@ -863,7 +862,7 @@ class GeneralizedAlpha:
         whole matrix is cleared first, so entries outside the structure read as zero for
         either solver (the structured assembly clears only the structure)."""
         for i in range(n_active):
-            self.zero_system(i, 1)
+            self.zero_matrix(i, 1)
             self.refresh_element_loads(i, t)
             self.assemble(i, t, cm, cc, ck, s, 1.0, MODE_STEP)
 

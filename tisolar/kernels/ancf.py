@@ -71,7 +71,9 @@ def ancf_element(e: ti.template(), l: ti.f64, ea: ti.f64, ei: ti.f64,
     """Energy [J], elastic force ∂U/∂e [N] (8,), and tangent ∂²U/∂e² (8×8) of one element.
 
     With ``want_tangent = 0`` the tangent is left zero (a residual-only evaluation for
-    the Newton iterations that reuse a factorised iteration matrix; 4× cheaper).
+    the Newton iterations that reuse a factorised iteration matrix; with the matrix scatter
+    skipped too, the residual-only assembly costs about a third of the full one,
+    benchmarks/profile_step.py).
 
     Args:
         e: element coordinates (ti.Vector of 8) [m, -].

@@ -1,8 +1,27 @@
-"""Per-instance dense linear algebra on slices of (N, n, n) fields."""
+"""Per-instance linear algebra on slices of (N, n, n) fields: dense LU (the reference) and
+the structured factorisation of the spacecraft's iteration matrix with its re-solve."""
 
 import taichi as ti
 
-__all__ = ["lu_solve_inplace", "bordered_tridiagonal_factor", "bordered_tridiagonal_resolve"]
+__all__ = ["lu_solve_inplace", "bordered_tridiagonal_factor", "bordered_tridiagonal_resolve", "root_index",
+           "ROOT_SIZE"]
+
+
+ROOT_SIZE = 10
+"""Unknowns of the root block: body (3), panel node 0 (4), multipliers (3)."""
+
+
+@ti.func
+def root_index(j, nq):
+    """Position in the full system of the j-th unknown of the root block: body (0–2),
+    panel node 0 (3–6), multipliers (nq … nq+2)."""
+    return j if j < 7 else nq + j - 7
+
+
+@ti.func
+def _bad_pivot(amax: ti.f64) -> ti.i32:
+    """A pivot that is zero, NaN or overflowing: the system is singular or not finite."""
+    return 1 if (not (amax > 0.0) or amax != amax or amax > 1e300) else 0
 
 
 @ti.func
@@ -22,7 +41,7 @@ def lu_solve_inplace(a: ti.template(), b: ti.template(), i: ti.i32, n: ti.i32) -
             if v > amax:
                 amax = v
                 p = r
-        if not (amax > 0.0) or amax != amax or amax > 1e300:
+        if _bad_pivot(amax) == 1:
             bad = 1
         if bad == 0:
             if p != k:
@@ -51,13 +70,6 @@ def lu_solve_inplace(a: ti.template(), b: ti.template(), i: ti.i32, n: ti.i32) -
 
 
 @ti.func
-def _root_index(j, nq):
-    """Position in the full system of the j-th unknown of the root block: body (0–2),
-    panel node 0 (3–6), multipliers (nq … nq+2)."""
-    return j if j < 7 else nq + j - 7
-
-
-@ti.func
 def bordered_tridiagonal_factor(a: ti.template(), piv: ti.template(), i: ti.i32,
                                 n_elem: ti.i32, nq: ti.i32) -> ti.i32:
     """Factorise the spacecraft's iteration matrix a[i] by its structure, in place; the
@@ -76,8 +88,8 @@ def bordered_tridiagonal_factor(a: ti.template(), piv: ti.template(), i: ti.i32,
     node k with node k − 1 held: positive definite in dynamics and for a cantilever in
     statics, so pivoting inside each 4×4 block suffices); the 10×10 root block is then
     solved with partial pivoting (its saddle-point rows have zero diagonal), and the
-    nodes are recovered root to tip. About 4.5·10³ flops for 8 elements against 5·10⁴ for
-    the dense LU. Entries outside the structure are never read (the dense
+    nodes are recovered root to tip. About 3.5·10³ flops to factorise and 1·10³ to solve for
+    8 elements, against 5·10⁴ for the dense LU. Entries outside the structure are never read (the dense
     :func:`lu_solve_inplace` is the reference; tests compare both).
 
     Storage after the call: D̃_k's LU (multipliers below the diagonal) in its block,
@@ -99,7 +111,7 @@ def bordered_tridiagonal_factor(a: ti.template(), piv: ti.template(), i: ti.i32,
                 if v > amax:
                     amax = v
                     pc = r
-            if not (amax > 0.0) or amax != amax or amax > 1e300:
+            if _bad_pivot(amax) == 1:
                 bad = 1
             piv[i, 4 * (k - 1) + c] = pc
             if bad == 0:
@@ -138,34 +150,34 @@ def bordered_tridiagonal_factor(a: ti.template(), piv: ti.template(), i: ti.i32,
                     a[i, p0 + r, p0 + m] -= s
     # the root block: dense LU, partial pivoting
     if bad == 0:
-        for k in range(10):
-            kr = _root_index(k, nq)
+        for k in range(ROOT_SIZE):
+            kr = root_index(k, nq)
             pk = k
             amax = ti.abs(a[i, kr, kr])
-            for r in range(k + 1, 10):
-                v = ti.abs(a[i, _root_index(r, nq), kr])
+            for r in range(k + 1, ROOT_SIZE):
+                v = ti.abs(a[i, root_index(r, nq), kr])
                 if v > amax:
                     amax = v
                     pk = r
-            if not (amax > 0.0) or amax != amax or amax > 1e300:
+            if _bad_pivot(amax) == 1:
                 bad = 1
             piv[i, 4 * n_elem + k] = pk
             if bad == 0:
-                pr = _root_index(pk, nq)
+                pr = root_index(pk, nq)
                 if pk != k:
-                    for c in range(k, 10):
-                        cr = _root_index(c, nq)
+                    for c in range(k, ROOT_SIZE):
+                        cr = root_index(c, nq)
                         tmp = a[i, kr, cr]
                         a[i, kr, cr] = a[i, pr, cr]
                         a[i, pr, cr] = tmp
                 inv = 1.0 / a[i, kr, kr]
-                for r in range(k + 1, 10):
-                    rr = _root_index(r, nq)
+                for r in range(k + 1, ROOT_SIZE):
+                    rr = root_index(r, nq)
                     f = a[i, rr, kr] * inv
                     a[i, rr, kr] = f
                     if f != 0.0:
-                        for c in range(k + 1, 10):
-                            cr = _root_index(c, nq)
+                        for c in range(k + 1, ROOT_SIZE):
+                            cr = root_index(c, nq)
                             a[i, rr, cr] -= f * a[i, kr, cr]
     return bad
 
@@ -198,23 +210,23 @@ def bordered_tridiagonal_resolve(a: ti.template(), b: ti.template(), piv: ti.tem
             for u in range(4):
                 s += a[i, p0 + r, r0 + u] * b[i, r0 + u]
             b[i, p0 + r] -= s
-    for k in range(10):
-        kr = _root_index(k, nq)
+    for k in range(ROOT_SIZE):
+        kr = root_index(k, nq)
         pk = piv[i, 4 * n_elem + k]
         if pk != k:
-            pr = _root_index(pk, nq)
+            pr = root_index(pk, nq)
             tmp = b[i, kr]
             b[i, kr] = b[i, pr]
             b[i, pr] = tmp
-        for r in range(k + 1, 10):
-            rr = _root_index(r, nq)
+        for r in range(k + 1, ROOT_SIZE):
+            rr = root_index(r, nq)
             b[i, rr] -= a[i, rr, kr] * b[i, kr]
-    for kk in range(10):
-        k = 9 - kk
-        kr = _root_index(k, nq)
+    for kk in range(ROOT_SIZE):
+        k = ROOT_SIZE - 1 - kk
+        kr = root_index(k, nq)
         s = b[i, kr]
-        for c in range(k + 1, 10):
-            cr = _root_index(c, nq)
+        for c in range(k + 1, ROOT_SIZE):
+            cr = root_index(c, nq)
             s -= a[i, kr, cr] * b[i, cr]
         b[i, kr] = s / a[i, kr, kr]
     # nodes root to tip: x_k = g_k − G_k x_{k−1}
