@@ -5,7 +5,7 @@ runners) does.
 """
 from .params import InstanceParams, ParamError, instances_from_table, preset, preset_names
 
-__version__ = "0.1.0"
+from ._version import __version__
 
 __all__ = ["InstanceParams", "ParamError", "instances_from_table", "preset", "preset_names",
            "simulate", "EnsembleStudy", "run_ensemble", "__version__"]

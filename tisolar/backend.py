@@ -3,7 +3,10 @@ from __future__ import annotations
 
 import os
 
-__all__ = ["init", "current_arch"]
+__all__ = ["init", "current_arch", "ARCHES"]
+
+ARCHES = ("cpu", "cuda", "vulkan", "gpu")
+"""The Taichi backends tisolar can be started on (``gpu``: whichever GPU backend Taichi finds)."""
 
 _ARCH = None
 
@@ -27,9 +30,9 @@ def init(arch: str = "cpu", *, debug: bool = False, cpu_threads: int | None = No
                                f"cannot switch to {arch!r} in the same process")
         return
     import taichi as ti
+    if arch not in ARCHES:
+        raise ValueError(f"arch = {arch!r} is invalid: allowed {', '.join(ARCHES)}")
     archs = {"cpu": ti.cpu, "cuda": ti.cuda, "vulkan": ti.vulkan, "gpu": ti.gpu}
-    if arch not in archs:
-        raise ValueError(f"arch = {arch!r} is invalid: allowed {', '.join(archs)}")
     if cpu_threads is None and os.environ.get("TISOLAR_CPU_THREADS"):
         cpu_threads = int(os.environ["TISOLAR_CPU_THREADS"])
     extra = {}

@@ -2,8 +2,8 @@
 from __future__ import annotations
 
 import argparse
-import ast
 import math
+import os
 import sys
 from pathlib import Path
 
@@ -11,7 +11,14 @@ __all__ = ["main", "parse_value"]
 
 
 def parse_value(text: str):
-    """``--set`` values: true/false, numbers, arithmetic with ``pi`` (``0.75*pi``), or strings."""
+    """``--set`` values: true/false, none, numbers, bounded arithmetic with ``pi``/``deg``
+    (``0.75*pi``, see :mod:`tisolar.expr`), or words (``clearance``).
+
+    Raises:
+        ExprError: the text is meant as a number (digits, operators, known constants) but is
+            not an accepted one (``1/0``, ``9**9**9``, ``2**10000``).
+    """
+    from .expr import evaluate, looks_numeric
     low = text.strip().lower()
     if low in ("true", "yes", "on"):
         return True
@@ -27,40 +34,62 @@ def parse_value(text: str):
         return float(text)
     except ValueError:
         pass
-    try:
-        tree = ast.parse(text, mode="eval")
-        allowed = (ast.Expression, ast.BinOp, ast.UnaryOp, ast.Constant, ast.Name, ast.Load,
-                   ast.Add, ast.Sub, ast.Mult, ast.Div, ast.Pow, ast.USub, ast.UAdd)
-        if all(isinstance(n, allowed) for n in ast.walk(tree)) and \
-                all(n.id in ("pi", "deg") for n in ast.walk(tree) if isinstance(n, ast.Name)):
-            return float(eval(compile(tree, "<set>", "eval"), {"__builtins__": {}},
-                              {"pi": math.pi, "deg": math.pi / 180}))
-    except SyntaxError:
-        pass
+    if looks_numeric(text):
+        return evaluate(text)
     return text
 
 
+class UsageError(Exception):
+    """A bad argument or input: printed as one ``error:`` line, exit code 2, nothing written."""
+
+
 def _overrides(pairs):
+    from .expr import ExprError
     out = {}
     for item in pairs or []:
         if "=" not in item:
-            raise SystemExit(f"--set expects section.field=value, got {item!r}")
+            raise UsageError(f"--set expects section.field=value, got {item!r}")
         k, v = item.split("=", 1)
-        out[k.strip()] = parse_value(v)
+        k = k.strip()
+        if k in out:
+            raise UsageError(f"--set {k} is given twice")
+        try:
+            out[k] = parse_value(v)
+        except ExprError as e:
+            raise UsageError(f"--set {k}: {e}") from None
     return out
 
 
+def _limits(args):
+    from .limits import Limits
+    return Limits(max_instances=getattr(args, "max_instances", None), max_memory_gb=args.max_memory_gb,
+                  max_disk_gb=args.max_disk_gb)
+
+
+def _hold(out, kind, args, identity=None):
+    """Take the output folder before any work (:class:`tisolar.outdir.OutDir`)."""
+    from .outdir import OutDir
+    return OutDir(out, kind, identity=identity, force=getattr(args, "force", False)).acquire()
+
+
 def _cmd_run(args) -> int:
-    from .params import ParamError, preset
+    from .dims import OUTPUT_NAMES
+    from .limits import check_job, estimate_job
+    from .params import preset
     from .runner import simulate
+    p = preset(args.model, _overrides(args.set))
+    if args.output_dt > args.t_end:
+        raise UsageError(f"--output-dt {args.output_dt:g} s is longer than --t-end {args.t_end:g} s")
+    check_job(estimate_job(instances=1, batch=1, t_end=args.t_end, output_dt=args.output_dt,
+                           output_count=len(OUTPUT_NAMES), clearance_fraction=float(p.joint.kind == "clearance")),
+              _limits(args), what=f"--t-end {args.t_end:g} s at --output-dt {args.output_dt:g} s")
+    holder = _hold(args.out, "run", args)
     try:
-        p = preset(args.model, _overrides(args.set))
-    except ParamError as e:
-        print(f"error: {e}", file=sys.stderr)
-        return 2
-    res = simulate(p, t_end=args.t_end, output_dt=args.output_dt, arch=args.arch,
-                   progress=not args.quiet, names=[args.model])
-    files = res.save(args.out)
+        res = simulate(p, t_end=args.t_end, output_dt=args.output_dt, arch=args.arch,
+                       progress=not args.quiet, names=[args.model], limits=_limits(args))
+        files = res.save(args.out)
+    finally:
+        holder.release()
     s = res.summary.iloc[0]
     print(f"{args.model}: {s['status']} at t = {args.t_end} s; {int(s['steps'])} steps, "
           f"{s['newton_per_step']:.2f} Newton iterations/step; wall {res.wall_time:.1f} s "
@@ -80,9 +109,18 @@ def _cmd_run(args) -> int:
 
 
 def _cmd_validate(args) -> int:
-    from .validation.ladder import run_ladder
-    only = args.only.split(",") if args.only else None
-    records = run_ladder(Path(args.out), only=only, progress=not args.quiet)
+    from .validation.ladder import CASES, run_ladder, select_cases
+    only = [o.strip() for o in args.only.split(",") if o.strip()] if args.only is not None else None
+    if only is not None:
+        unknown = [o for o in only if not select_cases([o])]
+        if unknown or not only:
+            raise UsageError(f"--only {args.only!r}: no validation case matches {', '.join(map(repr, unknown)) or 'nothing'}; "
+                             f"cases: {', '.join(CASES)}")
+    holder = _hold(args.out, "validation", args)
+    try:
+        records = run_ladder(Path(args.out), only=only, progress=not args.quiet)
+    finally:
+        holder.release()
     failed = [r for r in records if not r.passed]
     print(f"{len(records) - len(failed)}/{len(records)} validation records passed; "
           f"report in {Path(args.out) / 'report.md'}")
@@ -94,31 +132,25 @@ def _cmd_validate(args) -> int:
 
 def _cmd_ensemble(args) -> int:
     from .ensemble import run_ensemble
-    from .studyfile import StudyFileError, load_study
-    try:
-        spec = load_study(args.study, quick=args.quick)
-    except StudyFileError as e:
-        print(f"error: {e}", file=sys.stderr)
-        return 2
+    from .studyfile import load_study
+    if args.scheduler != "dask" and (args.address or args.workers or args.worker_threads):
+        raise UsageError("--address/--workers/--worker-threads need --scheduler dask")
+    if args.address and args.workers:
+        raise UsageError("--workers starts a local cluster; it cannot be combined with --address")
+    spec = load_study(args.study, quick=args.quick, limits=_limits(args), overrides=_overrides(args.set),
+                      n=args.n, seed=args.seed)
     out = Path(args.out)
-    try:
-        dask_opts = {}
-        if args.scheduler == "dask":
-            dask_opts = dict(address=args.address, cpu_threads=args.worker_threads)
-            if args.address is None:
-                dask_opts["n_workers"] = args.workers
-        elif args.address or args.workers or args.worker_threads:
-            print("error: --address/--workers/--worker-threads need --scheduler dask", file=sys.stderr)
-            return 2
-        res = run_ensemble(spec.study, arch=args.arch, out_dir=out, resume=args.resume,
-                           progress=not args.quiet, scheduler=args.scheduler, **dask_opts)
-    except ImportError as e:
-        print(f"error: {e}", file=sys.stderr)
-        return 2
-    except (FileExistsError, ValueError) as e:
-        print(f"error: {e}", file=sys.stderr)
-        return 2
-    files = write_study_reductions(spec, res, out)
+    dask_opts = {}
+    if args.scheduler == "dask":
+        from .scaleout import require_distributed
+        require_distributed()
+        dask_opts = dict(address=args.address, cpu_threads=args.worker_threads)
+        if args.address is None:
+            dask_opts["n_workers"] = args.workers
+    written: list[Path] = []
+    res = run_ensemble(spec.study, arch=args.arch, out_dir=out, resume=args.resume, progress=not args.quiet,
+                       scheduler=args.scheduler, limits=_limits(args), force=args.force,
+                       finish=lambda r: written.extend(write_study_reductions(spec, r, out)), **dask_opts)
     s = res.summary
     print(f"{spec.study.name}: {len(s)} instances, {int((s['status'] == 'finished').sum())} finished, "
           f"{int((s['status'] == 'failed').sum())} failed; wall {res.wall_time:.1f} s")
@@ -128,7 +160,7 @@ def _cmd_ensemble(args) -> int:
               f"{ran['wall_s'].mean():.2f} s (min {ran['wall_s'].min():.2f}, max {ran['wall_s'].max():.2f}), "
               f"of which set-up/compile {ran['setup_s'].mean():.2f} s; {ran['wall_s'].sum() / ran['instances'].sum():.4f} "
               f"s per instance; table: {out / 'shards.csv'}")
-    for f in files:
+    for f in dict.fromkeys(list(res.files.values()) + written):
         print(f"  wrote {f}")
     return 0
 
@@ -136,16 +168,16 @@ def _cmd_ensemble(args) -> int:
 def write_study_reductions(spec, res, out: Path) -> list[Path]:
     """Maps, Monte Carlo tables and their plots for a finished study."""
     from .plotting import plot_distributions, plot_heatmap, plot_scatter_bands
-    from .results import write_parquet
+    from .results import write_csv, write_parquet
     from .tables import group_stats, mc_statistics, stability_map, wear_map
-    files = [out / "summary.parquet"]
+    files = []
     s = res.summary
     if "wear" in spec.maps:
         m = spec.maps["wear"]
         value = m.get("value", "max_wear_depth")
         wm = wear_map(s, m["x"], m.get("y"), value)
         files.append(write_parquet(wm, out / "wear_map.parquet", res.metadata))
-        wm.to_csv(out / "wear_map.csv", index=False)
+        files.append(write_csv(wm, out / "wear_map.csv"))
         if m.get("y"):
             files.append(plot_heatmap(wm, m["x"], m["y"], "mean", out / "wear_map.png",
                                       label=f"mean {value} [m]", title="wear map"))
@@ -154,34 +186,40 @@ def write_study_reductions(spec, res, out: Path) -> list[Path]:
         m = spec.maps["stability"]
         sm = stability_map(s, m["x"], m["y"])
         files.append(write_parquet(sm, out / "stability_map.parquet", res.metadata))
-        sm.to_csv(out / "stability_map.csv", index=False)
+        files.append(write_csv(sm, out / "stability_map.csv"))
         files.append(plot_heatmap(sm, m["x"], m["y"], "fraction", out / "stability_map.png",
                                   label="fraction settled [-]",
                                   title=f"|θ| ≤ {spec.study.attitude_threshold:g} rad after settling"))
         # the settling time itself, continuous, beside the yes/no fraction
         st = group_stats(s, [m["x"], m["y"]], "settling_time")
-        st.to_csv(out / "settling_time_map.csv", index=False)
-        files.append(out / "settling_time_map.csv")
+        files.append(write_csv(st, out / "settling_time_map.csv"))
         files.append(plot_heatmap(st, m["x"], m["y"], "mean", out / "settling_time_map.png",
                                   label="mean settling time [s]",
                                   title=f"time after which |θ| stays ≤ {spec.study.attitude_threshold:g} rad"))
     if spec.mc:
         cols = spec.mc.get("columns", ["max_wear_depth"])
         st = mc_statistics(s, cols, spec.mc.get("exceed"))
-        st.to_csv(out / "mc_statistics.csv", index=False)
-        files.append(out / "mc_statistics.csv")
+        files.append(write_csv(st, out / "mc_statistics.csv"))
         files.append(plot_distributions(s, cols, out / "mc_distributions.png"))
     return files
 
 
 def _cmd_paper(args) -> int:
     from .paper import FIGURES, run_paper
-    figs = [int(f) for f in args.figures.split(",")] if args.figures else None
-    if figs and not set(figs) <= set(FIGURES):
-        print(f"error: --figures: the paper's figures are {FIGURES[0]}–{FIGURES[-1]}", file=sys.stderr)
-        return 2
-    res, claims, files = run_paper(args.out, t_end=args.t_end, figures=figs, progress=not args.quiet,
-                                   arch=args.arch)
+    figs = None
+    if args.figures is not None:
+        try:
+            figs = [int(f) for f in args.figures.split(",")]
+        except ValueError:
+            raise UsageError(f"--figures {args.figures!r}: comma-separated figure numbers, e.g. 4,19,20") from None
+        if not set(figs) <= set(FIGURES):
+            raise UsageError(f"--figures: the paper's figures are {FIGURES[0]}–{FIGURES[-1]}")
+    holder = _hold(args.out, "paper", args)
+    try:
+        res, claims, files = run_paper(args.out, t_end=args.t_end, figures=figs, progress=not args.quiet,
+                                       arch=args.arch)
+    finally:
+        holder.release()
     print(f"{len(claims)} claims, {int((claims['verdict'] == 'agrees').sum())} agree; wall "
           f"{res.wall_time + res.compile_time:.1f} s")
     for f in files:
@@ -206,43 +244,103 @@ def _cmd_params(args) -> int:
     return 0
 
 
+def _seconds(text: str) -> float:
+    """argparse type: a finite time > 0 [s], as a number or an expression."""
+    return _positive(text, "a finite time > 0 [s]")
+
+
+def _positive(text: str, what: str = "a finite number > 0") -> float:
+    from .expr import ExprError
+    try:
+        v = parse_value(text)
+    except ExprError as e:
+        raise argparse.ArgumentTypeError(str(e)) from None
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or not v > 0:
+        raise argparse.ArgumentTypeError(f"{text!r} is invalid: {what} is required")
+    return float(v)
+
+
+def _count(text: str) -> int:
+    """argparse type: an integer >= 1."""
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is invalid: an integer >= 1 is required") from None
+    if v < 1:
+        raise argparse.ArgumentTypeError(f"{text!r} is invalid: an integer >= 1 is required")
+    return v
+
+
+def _natural(text: str) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is invalid: an integer >= 0 is required") from None
+    if v < 0:
+        raise argparse.ArgumentTypeError(f"{text!r} is invalid: an integer >= 0 is required")
+    return v
+
+
+def _common(p, *, out: str, arch: str | None = "cpu", force: bool = True, limits: bool = True) -> None:
+    """The options every writing command shares; ``arch=None``: no --arch, ``"study"``: the
+    study file's arch by default."""
+    from .backend import ARCHES
+    p.add_argument("--out", default=out, help="output folder")
+    if arch is not None:
+        p.add_argument("--arch", default=None if arch == "study" else arch, choices=ARCHES,
+                       help="Taichi arch" + (" (default: the study's arch, else cpu)" if arch == "study" else ""))
+    if force:
+        p.add_argument("--force", action="store_true",
+                       help="write into a folder tisolar did not make or that holds another kind of job")
+    if limits:
+        p.add_argument("--max-memory-gb", type=_positive, default=None,
+                       help="refuse a batch whose recorded outputs need more memory [GiB] (default 8, "
+                            "or TISOLAR_MAX_MEMORY_GB)")
+        p.add_argument("--max-disk-gb", type=_positive, default=None,
+                       help="refuse a job whose tables need more disk [GiB] (default 20, or TISOLAR_MAX_DISK_GB)")
+    p.add_argument("--quiet", action="store_true", help="no progress lines, no Taichi banner")
+
+
 def build_parser() -> argparse.ArgumentParser:
-    ap = argparse.ArgumentParser(prog="tisolar", description=__doc__)
+    from ._version import __version__
+    fmt = argparse.ArgumentDefaultsHelpFormatter
+    ap = argparse.ArgumentParser(prog="tisolar", description=__doc__, formatter_class=fmt)
+    ap.add_argument("--version", action="version", version=f"tisolar {__version__}")
     sub = ap.add_subparsers(dest="command", required=True)
-    r = sub.add_parser("run", help="simulate one model and write Parquet tables and a plot")
+    r = sub.add_parser("run", help="simulate one model and write Parquet tables and a plot", formatter_class=fmt)
     r.add_argument("--model", default="III", help="preset name (see `tisolar presets`)")
-    r.add_argument("--t-end", type=float, default=20.0, help="end time [s]")
-    r.add_argument("--output-dt", type=float, default=0.05, help="output interval [s]")
+    r.add_argument("--t-end", type=_seconds, default=20.0, help="end time [s]")
+    r.add_argument("--output-dt", type=_seconds, default=0.05, help="output interval [s]")
     r.add_argument("--set", action="append", metavar="SECTION.FIELD=VALUE",
                    help="override a parameter (repeatable), e.g. spring.preload_angle=0.5*pi")
-    r.add_argument("--out", default="out/run", help="output directory")
-    r.add_argument("--arch", default="cpu", help="Taichi arch: cpu, cuda, vulkan")
-    r.add_argument("--quiet", action="store_true", help="no progress line")
+    _common(r, out="out/run")
     r.set_defaults(func=_cmd_run)
-    v = sub.add_parser("validate", help="run the validation ladder and write a report")
-    v.add_argument("--out", default="out/validation")
-    v.add_argument("--only", help="comma-separated record names or prefixes")
-    v.add_argument("--quiet", action="store_true")
+    v = sub.add_parser("validate", help="run the validation ladder and write a report", formatter_class=fmt)
+    v.add_argument("--only", help="comma-separated case names or prefixes (see the report for the names)")
+    _common(v, out="out/validation", arch=None, limits=False)
     v.set_defaults(func=_cmd_validate)
-    e = sub.add_parser("ensemble", help="run a study file (TOML): tables, maps, plots")
+    e = sub.add_parser("ensemble", help="run a study file (TOML): tables, maps, plots", formatter_class=fmt)
     e.add_argument("study", help="study file, e.g. studies/wear_vs_clearance.toml")
-    e.add_argument("--out", default="out/study", help="output directory (also holds the checkpoints)")
     e.add_argument("--resume", action="store_true", help="continue an interrupted study from its checkpoints")
     e.add_argument("--quick", action="store_true", help="the study's small [quick] variant")
-    e.add_argument("--arch", default=None, help="Taichi arch (default: the study's arch, else cpu)")
+    e.add_argument("--set", action="append", metavar="SECTION.FIELD=VALUE",
+                   help="override a parameter of every instance (on top of the file's [overrides])")
+    e.add_argument("--n", type=_count, help="samples (replaces the file's [sample] n)")
+    e.add_argument("--seed", type=_natural, help="sampler seed (replaces the file's seed)")
+    e.add_argument("--max-instances", type=_count, default=None,
+                   help="refuse a study of more instances (default 1,000,000, or TISOLAR_MAX_INSTANCES)")
     e.add_argument("--scheduler", choices=("local", "dask"), default="local",
                    help="local: shards one after another here; dask: shards as Dask tasks")
     e.add_argument("--address", help="Dask scheduler, tcp://HOST:PORT (default: start a LocalCluster)")
-    e.add_argument("--workers", type=int, help="LocalCluster worker processes (default: one per core)")
-    e.add_argument("--worker-threads", type=int, help="Taichi CPU threads per Dask worker")
-    e.add_argument("--quiet", action="store_true")
+    e.add_argument("--workers", type=_count, help="LocalCluster worker processes (default: one per core)")
+    e.add_argument("--worker-threads", type=_count, help="Taichi CPU threads per Dask worker")
+    _common(e, out="out/study", arch="study")
     e.set_defaults(func=_cmd_ensemble)
-    pp = sub.add_parser("paper", help="all nine models as one batch: the paper's Figs 4–20 and claims")
-    pp.add_argument("--out", default="out/paper")
-    pp.add_argument("--t-end", type=float, default=120.0)
+    pp = sub.add_parser("paper", help="all nine models as one batch: the paper's Figs 4–20 and claims",
+                        formatter_class=fmt)
+    pp.add_argument("--t-end", type=_seconds, default=120.0, help="end time [s]")
     pp.add_argument("--figures", help="comma-separated figure numbers (default: 4–20)")
-    pp.add_argument("--arch", default="cpu")
-    pp.add_argument("--quiet", action="store_true")
+    _common(pp, out="out/paper", limits=False)
     pp.set_defaults(func=_cmd_paper)
     sub.add_parser("presets", help="list the models").set_defaults(func=_cmd_presets)
     sub.add_parser("params", help="list every parameter with default, unit and meaning").set_defaults(func=_cmd_params)
@@ -250,8 +348,29 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
+    """Run the command line; a bad input is one ``error:`` line on stderr and exit code 2,
+    before Taichi starts and before anything is written."""
+    from .expr import ExprError
+    from .limits import LimitError
+    from .outdir import OutDirError
+    from .params import ParamError
     args = build_parser().parse_args(argv)
-    return args.func(args)
+    if getattr(args, "quiet", False):
+        # Taichi prints its banner on stdout when it is first imported
+        os.environ["ENABLE_TAICHI_HEADER_PRINT"] = "0"
+    from .ensemble import StudyError
+    from .studyfile import StudyFileError
+    try:
+        return args.func(args)
+    except (UsageError, ParamError, StudyFileError, StudyError, LimitError, OutDirError, ExprError,
+            FileExistsError, ConnectionError) as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    except ImportError as e:
+        if "distributed" in str(e):
+            print(f"error: {e}", file=sys.stderr)
+            return 2
+        raise
 
 
 if __name__ == "__main__":

@@ -17,15 +17,24 @@ import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Sequence
+from typing import Callable, Sequence
 
 import pandas as pd
 
-from .params import InstanceParams, preset
+from .params import InstanceParams, ParamError, preset
 from .params.table import MODEL_COLUMN, instances_from_table
-from .results import read_parquet_metadata, write_parquet
+from .results import read_parquet_metadata, write_csv, write_parquet
 
-__all__ = ["EnsembleStudy", "EnsembleResult", "Shard", "run_ensemble", "run_shard", "plan_study"]
+__all__ = ["StudyError", "EnsembleStudy", "EnsembleResult", "Shard", "run_ensemble", "run_shard", "plan_study",
+           "study_summary_columns", "check_study_settings", "study_estimate"]
+
+
+class StudyError(ValueError):
+    """A study cannot run as asked (a setting, or a folder holding another study's checkpoints)."""
+
+
+class StudyExistsError(StudyError, FileExistsError):
+    """The output folder holds checkpoints of an earlier run and ``resume`` was not asked for."""
 
 
 @dataclass
@@ -61,18 +70,47 @@ class EnsembleStudy:
     source: str = ""
     arch: str = "cpu"
 
-    def instances(self) -> list[InstanceParams]:
+    def base_params(self) -> InstanceParams:
         base = preset(self.base) if isinstance(self.base, str) else self.base
-        if self.overrides:
-            base = base.replace(self.overrides)
-        return instances_from_table(self.params, base=base)
+        return base.replace(self.overrides) if self.overrides else base
+
+    def instances(self, first: int = 0, count: int | None = None) -> list[InstanceParams]:
+        """The instances of rows ``first … first + count`` (all rows by default)."""
+        rows = self.params.iloc[first:] if count is None else self.params.iloc[first:first + count]
+        try:
+            return instances_from_table(rows, base=self.base_params())
+        except ParamError as e:
+            if first:
+                # instances_from_table counts rows from 0 within the slice
+                raise ParamError(str(e).replace("row ", f"row (from {first}) ", 1)) from None
+            raise
+
+    def validate(self, block: int = 4096) -> None:
+        """Check every row, ``block`` rows at a time, without keeping the instances (so a study
+        of a million rows is checked in bounded memory); a study validated before is not
+        checked again while its fingerprint is unchanged."""
+        fp = self.fingerprint()
+        if getattr(self, "_validated", None) == fp:
+            return
+        self.base_params()
+        for first in range(0, len(self.params), block):
+            self.instances(first, block)
+        object.__setattr__(self, "_validated", fp)
 
     def fingerprint(self) -> str:
-        """Hash of everything that determines the results (not chunk size or arch)."""
-        blob = json.dumps(dict(params=self.params.to_dict(orient="list"), base=str(self.base),
+        """Hash of everything that determines the shards and the results: the table, the
+        base and overrides, times, outputs and metric settings, the chunking and the package
+        version (not the arch, nor the scheduler: they do not change a result)."""
+        from ._version import __version__
+        table = hashlib.sha256()
+        table.update(json.dumps([list(map(str, self.params.columns)), [str(t) for t in self.params.dtypes]])
+                     .encode())
+        table.update(pd.util.hash_pandas_object(self.params, index=False).to_numpy().tobytes())
+        blob = json.dumps(dict(params=table.hexdigest(), base=str(self.base),
                                t_end=self.t_end, overrides=self.overrides, output_dt=self.output_dt,
                                ts=list(self.timeseries_columns or []), ts_dt=self.timeseries_dt,
-                               settle=[self.settle_time, self.attitude_threshold, self.settle_by]),
+                               settle=[self.settle_time, self.attitude_threshold, self.settle_by],
+                               chunk_size=self.chunk_size, version=__version__),
                           sort_keys=True, default=str)
         return hashlib.sha256(blob.encode()).hexdigest()[:16]
 
@@ -87,6 +125,8 @@ class EnsembleResult:
     metadata: dict
     wall_time: float = 0.0
     shards: pd.DataFrame = field(default_factory=pd.DataFrame)
+    files: dict = field(default_factory=dict)
+    """What :meth:`save` wrote (name → path), when the study had an ``out_dir``."""
 
     def save(self, out_dir) -> dict[str, Path]:
         out = Path(out_dir)
@@ -97,7 +137,7 @@ class EnsembleResult:
             files["wear_profiles"] = write_parquet(self.wear_profiles, out / "wear_profiles.parquet",
                                                    self.metadata)
         if len(self.shards):
-            self.shards.to_csv(out / "shards.csv", index=False)
+            write_csv(self.shards, out / "shards.csv")
             files["shards"] = out / "shards.csv"
         return files
 
@@ -154,78 +194,182 @@ def run_shard(study: EnsembleStudy, params: list[InstanceParams], index: int, fi
                  sim_wall_s=res.wall_time, worker=worker)
 
 
+def study_estimate(study: EnsembleStudy):
+    """The study's estimated memory per shard, disk and wall time (:mod:`tisolar.limits`)."""
+    from .dims import OUTPUT_NAMES
+    from .limits import estimate_job
+    n = len(study.params)
+    base = study.base_params()
+    clear = float(base.joint.kind == "clearance")
+    if MODEL_COLUMN in study.params.columns:
+        from .params.presets import PRESETS
+        models = study.params[MODEL_COLUMN]
+        clear = float(models.map(lambda m: PRESETS.get(m, {}).get("joint.kind") == "clearance"
+                                 if isinstance(m, str) else base.joint.kind == "clearance").mean())
+    return estimate_job(instances=n, batch=min(study.chunk_size, max(n, 1)), t_end=study.t_end,
+                        output_dt=study.output_dt, output_count=len(OUTPUT_NAMES), clearance_fraction=clear,
+                        kept_channels=len(study.timeseries_columns or []), kept_dt=study.timeseries_dt)
+
+
+def study_summary_columns(study: EnsembleStudy) -> list[str]:
+    """The columns a study's summary will have: parameters (dotted paths and the table's own
+    column names), the run's counters and metrics and the study's instance metrics."""
+    from .runner import summary_metric_columns
+    from .tables import INSTANCE_METRIC_COLUMNS
+    return (list(study.params.columns) + list(study.base_params().flat()) + summary_metric_columns()
+            + list(INSTANCE_METRIC_COLUMNS))
+
+
+def check_study_settings(study: EnsembleStudy) -> None:
+    """Everything about a study that can be wrong before a row is looked at."""
+    import math
+    for name in ("t_end", "output_dt"):
+        v = getattr(study, name)
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or not v > 0:
+            raise StudyError(f"{name} = {v!r} is invalid: a finite number of seconds > 0 is required")
+    if isinstance(study.chunk_size, bool) or not isinstance(study.chunk_size, int) or study.chunk_size < 1:
+        raise StudyError(f"chunk_size = {study.chunk_size!r} is invalid: an integer >= 1 is required")
+    if study.timeseries_dt is not None and not (math.isfinite(study.timeseries_dt) and study.timeseries_dt > 0):
+        raise StudyError(f"outputs.timeseries_dt = {study.timeseries_dt!r} is invalid: a number > 0 is required")
+    if study.settle_by is not None and not math.isfinite(study.settle_by):
+        raise StudyError(f"settle_by = {study.settle_by!r} is invalid: a finite time [s] is required")
+    for name in ("settle_time", "attitude_threshold"):
+        v = getattr(study, name)
+        if not math.isfinite(v) or v < 0:
+            raise StudyError(f"{name} = {v!r} is invalid: a finite number >= 0 is required")
+    if study.timeseries_columns:
+        from .dims import OUTPUT_NAMES
+        bad = [c for c in study.timeseries_columns if c not in OUTPUT_NAMES]
+        if bad:
+            raise StudyError(f"outputs.timeseries: unknown channels {bad}; known: {', '.join(OUTPUT_NAMES)}")
+
+
 @dataclass
 class StudyPlan:
-    """What both executors share: the validated instances, the shard boundaries, the
-    metadata and the checkpoint directory."""
+    """What both executors share: the validated study, the shard boundaries, the metadata
+    and the checkpoint directory. Instances are built per shard, when the shard runs."""
     study: EnsembleStudy
-    instances: list[InstanceParams]
     starts: list[int]
     meta: dict
     out: Path | None
     resume: bool
+    holder: object = None        # the OutDir lock, released when the study ends
+    stream: object = None
 
     @property
     def fingerprint(self) -> str:
         return self.meta["fingerprint"]
 
+    @property
+    def instance_count(self) -> int:
+        return len(self.study.params)
+
     def shard_params(self, k: int) -> list[InstanceParams]:
-        first = self.starts[k]
-        return self.instances[first:first + self.study.chunk_size]
+        return self.study.instances(self.starts[k], self.study.chunk_size)
+
+    def shard_count(self, k: int) -> int:
+        return min(self.study.chunk_size, self.instance_count - self.starts[k])
+
+    def _checkpoint_problem(self, k: int, paths: dict[str, Path]) -> str | None:
+        """Why the checkpoint of shard k cannot be used (None: it can)."""
+        missing = [p.name for p in paths.values() if not p.exists()]
+        if missing:
+            return f"missing {', '.join(missing)}"
+        try:
+            summ = pd.read_parquet(paths["summary"], columns=["instance"])
+        except Exception as e:          # noqa: BLE001 - any unreadable file is re-run, whatever pyarrow raises
+            return f"unreadable summary ({type(e).__name__})"
+        want = list(range(self.starts[k], self.starts[k] + self.shard_count(k)))
+        if summ["instance"].tolist() != want:
+            return f"holds instances {summ['instance'].min()}…{summ['instance'].max()} ({len(summ)} rows), " \
+                   f"the plan needs {want[0]}…{want[-1]} ({len(want)})"
+        return None
 
     def load_checkpoint(self, k: int) -> Shard | None:
-        """The shard from its checkpoint files, if this is a resumed run and they exist."""
+        """The shard from its checkpoint files, if this is a resumed run and they are complete
+        and match the plan; a damaged or incomplete checkpoint is reported and re-run."""
         if not self.resume or self.out is None:
             return None
         paths = _chunk_paths(self.out, k)
         if not paths["summary"].exists():
             return None
-        got = read_parquet_metadata(paths["summary"]).get("fingerprint")
-        if got != self.fingerprint:
-            raise ValueError(f"checkpoint {paths['summary']} belongs to another study "
-                             f"(fingerprint {got} ≠ {self.fingerprint}); use a fresh --out")
+        try:
+            got = read_parquet_metadata(paths["summary"])
+        except Exception:               # noqa: BLE001
+            got = {}
+        if got and got.get("fingerprint") != self.fingerprint:
+            why = []
+            for key, label in (("version", "tisolar version"), ("chunk_size", "chunk_size")):
+                if key in got and got[key] != self.meta[key]:
+                    why.append(f"{label} {got[key]!r} there, {self.meta[key]!r} now")
+            raise StudyError(f"checkpoint {paths['summary']} belongs to another study or setting "
+                             f"(fingerprint {got.get('fingerprint')} ≠ {self.fingerprint}"
+                             + (f": {'; '.join(why)}" if why else "") + "); use a fresh --out, "
+                             "or run with the settings that wrote it")
+        problem = self._checkpoint_problem(k, paths)
+        if problem is not None:
+            if self.stream is not None:
+                self.stream.write(f"[{self.study.name}] checkpoint of shard {k + 1} is incomplete ({problem}): "
+                                  "running it again\n")
+            return None
         summ = pd.read_parquet(paths["summary"])
-        long = pd.read_parquet(paths["timeseries"]) if paths["timeseries"].exists() else None
-        wear = pd.read_parquet(paths["wear"]) if paths["wear"].exists() else None
+        long = pd.read_parquet(paths["timeseries"])
+        wear = pd.read_parquet(paths["wear"])
         return Shard(k, self.starts[k], len(summ), summ, long, wear, worker="checkpoint", from_checkpoint=True)
 
     def write_checkpoint(self, shard: Shard) -> None:
         if self.out is None or shard.from_checkpoint:
             return
         paths = _chunk_paths(self.out, shard.index)
-        cmeta = dict(self.meta, chunk=shard.index)
-        if shard.timeseries is not None and len(shard.timeseries):
-            write_parquet(shard.timeseries, paths["timeseries"], cmeta)
-        if shard.wear is not None and len(shard.wear):
-            write_parquet(shard.wear, paths["wear"], cmeta)
+        cmeta = dict(self.meta, chunk=shard.index, first_instance=shard.first, instance_count=shard.count)
+        # every per-chunk file is written, empty or not, so that resume can tell complete from lost
+        ts = shard.timeseries if shard.timeseries is not None else pd.DataFrame(
+            columns=["instance", "t", "variable", "value"])
+        wear = shard.wear if shard.wear is not None else pd.DataFrame(columns=["instance", "angle_deg", "wear_depth"])
+        write_parquet(ts, paths["timeseries"], cmeta)
+        write_parquet(wear, paths["wear"], cmeta)
         write_parquet(shard.summary, paths["summary"], cmeta)   # last: marks the chunk complete
 
+    def close(self) -> None:
+        if self.holder is not None:
+            self.holder.release()
+            self.holder = None
 
-def plan_study(study: EnsembleStudy, out_dir=None, resume: bool = False) -> StudyPlan:
-    """Validate every row (before anything runs), fix the shards, prepare the checkpoints."""
-    from . import __version__
-    instances = study.instances()
-    n = len(instances)
+
+def plan_study(study: EnsembleStudy, out_dir=None, resume: bool = False, *, limits=None,
+               force: bool = False, stream=None) -> StudyPlan:
+    """Check the settings and the size (before anything is built), validate every row in
+    bounded memory, fix the shards, take the output folder and prepare the checkpoints."""
+    from ._version import __version__
+    from .limits import check_job
+    check_study_settings(study)
+    n = len(study.params)
     if n == 0:
-        raise ValueError("the study has no instances")
-    if study.chunk_size < 1:
-        raise ValueError(f"chunk_size = {study.chunk_size!r} must be >= 1")
-    if study.timeseries_columns:
-        from .dims import OUTPUT_NAMES
-        bad = [c for c in study.timeseries_columns if c not in OUTPUT_NAMES]
-        if bad:
-            raise ValueError(f"outputs.timeseries: unknown channels {bad}; known: {', '.join(OUTPUT_NAMES)}")
+        raise StudyError("the study has no instances")
+    check_job(study_estimate(study), limits, what=f"study {study.name!r}")
+    study.validate()
     fp = study.fingerprint()
     meta = dict(study=study.name, fingerprint=fp, version=__version__, seed=study.seed, t_end=study.t_end,
-                base=str(study.base), overrides=study.overrides, study_file=study.source,
-                parameter_table=study.params.to_dict(orient="list"), instance_count=n)
+                base=str(study.base), overrides=study.overrides, chunk_size=study.chunk_size,
+                study_file=study.source, instance_count=n)
     out = Path(out_dir) if out_dir is not None else None
+    holder = None
     if out is not None:
-        (out / "chunks").mkdir(parents=True, exist_ok=True)
-        if not resume and any((out / "chunks").glob("chunk_*_summary.parquet")):
-            raise FileExistsError(f"{out / 'chunks'} holds checkpoints of an earlier run: pass --resume "
-                                  "to continue it, or choose another --out")
-    return StudyPlan(study, instances, list(range(0, n, study.chunk_size)), meta, out, resume)
+        from .outdir import OutDir
+        holder = OutDir(out, "study", identity=fp, force=force).acquire(name=study.name)
+        try:
+            (out / "chunks").mkdir(exist_ok=True)
+            if not resume and any((out / "chunks").glob("chunk_*_summary.parquet")):
+                raise StudyExistsError(f"{out / 'chunks'} holds checkpoints of an earlier run: pass --resume "
+                                      "to continue it, or choose another --out")
+            # the parameter table, once per study (not in every checkpoint's metadata)
+            params_file = out / "parameters.parquet"
+            if not (resume and params_file.exists()):
+                write_parquet(study.params.reset_index(drop=True), params_file, dict(meta))
+        except BaseException:
+            holder.release()
+            raise
+    return StudyPlan(study, list(range(0, n, study.chunk_size)), meta, out, resume, holder, stream)
 
 
 class ShardProgress:
@@ -242,7 +386,7 @@ class ShardProgress:
         self.failed += int((shard.summary["status"] == "failed").sum())
         if not self.enabled:
             return
-        n = len(self.plan.instances)
+        n = self.plan.instance_count
         el = time.perf_counter() - self.t0
         eta = el / self.instances * (n - self.instances)
         src = "checkpoint" if shard.from_checkpoint else f"{shard.wall_s:.1f} s on {shard.worker}"
@@ -272,6 +416,11 @@ def merge_shards(plan: StudyPlan, shards: Sequence[Shard], wall_time: float) -> 
     summary = pd.concat([s.summary for s in shards], ignore_index=True)
     if MODEL_COLUMN in study.params.columns:
         summary["model"] = study.params[MODEL_COLUMN].to_numpy()
+    # the user's own columns, exactly as given (an alias such as `clearance` beside the
+    # derived `joint.clearance`, which is re-computed from the radii)
+    for col in study.params.columns:
+        if col not in summary.columns:
+            summary[col] = study.params[col].to_numpy()
     series = [s.timeseries for s in shards if s.timeseries is not None and len(s.timeseries)]
     wears = [s.wear for s in shards if s.wear is not None and len(s.wear)]
     ts = pd.concat(series, ignore_index=True) if series else pd.DataFrame(
@@ -282,21 +431,27 @@ def merge_shards(plan: StudyPlan, shards: Sequence[Shard], wall_time: float) -> 
     res = EnsembleResult(summary=summary, timeseries=ts, wear_profiles=wp, metadata=meta,
                          wall_time=wall_time, shards=shard_timing_table(shards))
     if plan.out is not None:
-        res.save(plan.out)
+        res.files = {"parameters": plan.out / "parameters.parquet", **res.save(plan.out)}
     return res
 
 
 def run_ensemble(study: EnsembleStudy, *, arch: str | None = None, out_dir=None, resume: bool = False,
                  progress: bool = True, stream=None, scheduler: str = "local", client=None,
-                 address: str | None = None, **dask_options) -> EnsembleResult:
+                 address: str | None = None, limits=None, force: bool = False,
+                 finish: Callable[[EnsembleResult], object] | None = None, **dask_options) -> EnsembleResult:
     """Run a study; see the module docstring for checkpointing and failure handling.
 
     Args:
         arch: Taichi arch (default: the study's ``arch``).
+        out_dir: folder of the tables and checkpoints; held exclusively for the run
+            (:class:`tisolar.outdir.OutDir`: a second process gets an error naming this one).
         scheduler: ``"local"`` runs the shards one after another in this process;
             ``"dask"`` runs them as Dask tasks (see :func:`tisolar.scaleout.run_on_dask`),
             on ``client`` (a ``dask.distributed.Client``), on the scheduler at ``address``,
             or on a new ``LocalCluster``. Both give the same tables.
+        limits: :class:`tisolar.limits.Limits` above which the study is refused before it starts.
+        force: write into a folder that tisolar did not make, or that holds another kind of job.
+        finish: called with the result while the folder is still held (maps, plots).
         dask_options: passed to :func:`tisolar.scaleout.run_on_dask` (``n_workers``,
             ``cpu_threads``, ``retries``).
     """
@@ -306,20 +461,26 @@ def run_ensemble(study: EnsembleStudy, *, arch: str | None = None, out_dir=None,
         raise ValueError(f"scheduler = {scheduler!r} is invalid: allowed 'local', 'dask'")
     if scheduler == "local" and (client is not None or address is not None or dask_options):
         raise ValueError("client/address/dask options need scheduler='dask'")
-    plan = plan_study(study, out_dir, resume)
-    t0 = time.perf_counter()
-    if scheduler == "dask":
-        from .scaleout import run_on_dask
-        shards = run_on_dask(plan, arch=arch, client=client, address=address, progress=progress,
-                             stream=stream, **dask_options)
-    else:
-        shards = []
-        prog = ShardProgress(plan, stream, progress)
-        for k in range(len(plan.starts)):
-            shard = plan.load_checkpoint(k)
-            if shard is None:
-                shard = run_shard(study, plan.shard_params(k), k, plan.starts[k], arch, progress)
-                plan.write_checkpoint(shard)
-            shards.append(shard)
-            prog.update(shard)
-    return merge_shards(plan, shards, time.perf_counter() - t0)
+    plan = plan_study(study, out_dir, resume, limits=limits, force=force, stream=stream)
+    try:
+        t0 = time.perf_counter()
+        if scheduler == "dask":
+            from .scaleout import run_on_dask
+            shards = run_on_dask(plan, arch=arch, client=client, address=address, progress=progress,
+                                 stream=stream, **dask_options)
+        else:
+            shards = []
+            prog = ShardProgress(plan, stream, progress)
+            for k in range(len(plan.starts)):
+                shard = plan.load_checkpoint(k)
+                if shard is None:
+                    shard = run_shard(study, plan.shard_params(k), k, plan.starts[k], arch, progress)
+                    plan.write_checkpoint(shard)
+                shards.append(shard)
+                prog.update(shard)
+        res = merge_shards(plan, shards, time.perf_counter() - t0)
+        if finish is not None:
+            finish(res)
+        return res
+    finally:
+        plan.close()

@@ -15,6 +15,7 @@ import numpy as np
 import pandas as pd
 
 from .params import preset
+from .results import write_csv, write_text
 from .runner import simulate
 
 __all__ = ["MODELS", "SIX", "run_paper", "claims_table", "FIGURES"]
@@ -254,12 +255,12 @@ def run_paper(out_dir, *, t_end: float = 120.0, figures=None, progress: bool = T
     res.save(out, plot=False)
     files = write_figures(res, out, figures)
     claims = claims_table(res, t_end)
-    claims.to_csv(out / "claims.csv", index=False)
+    write_csv(claims, out / "claims.csv")
     lines = ["# The paper's claims against tisolar", "",
              f"t_end = {t_end} s, all nine models in one batch; wall {time.perf_counter() - t0:.1f} s "
              f"(stepping {res.wall_time:.1f} s, compile {res.compile_time:.1f} s).", "",
              "| claim | paper | ours | verdict | comment |", "|---|---|---|---|---|"]
     for _, r in claims.iterrows():
         lines.append(f"| {r.claim} | {r.paper_value} | {r.our_value} | {r.verdict} | {r.comment} |")
-    (out / "claims.md").write_text("\n".join(lines) + "\n")
+    write_text("\n".join(lines) + "\n", out / "claims.md")
     return res, claims, files + [out / "claims.md", out / "claims.csv"]

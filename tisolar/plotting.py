@@ -13,10 +13,11 @@ def save(fig, path, *, dpi: int = 110) -> Path:
     """tight_layout, write the PNG, close the figure."""
     import matplotlib.pyplot as plt
     fig.tight_layout()
-    path = Path(path)
-    fig.savefig(path, dpi=dpi)
-    plt.close(fig)
-    return path
+    from .results import write_atomic
+    try:
+        return write_atomic(path, lambda tmp: fig.savefig(tmp, dpi=dpi))
+    finally:
+        plt.close(fig)
 
 
 def figure(rows: int, cols: int, *, size=(4.2, 2.8)):

@@ -1,31 +1,59 @@
 """Simulation results as pandas tables, saved atomically as Parquet with provenance metadata."""
 from __future__ import annotations
 
+import contextlib
 import json
 import os
+import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Callable
 
 import numpy as np
 import pandas as pd
 
-__all__ = ["SimulationResult", "write_parquet", "read_parquet_metadata"]
+__all__ = ["SimulationResult", "write_atomic", "write_csv", "write_text", "write_parquet",
+           "read_parquet_metadata"]
+
+
+def write_atomic(path: str | os.PathLike, write: Callable[[Path], object]) -> Path:
+    """Write a file atomically: ``write(tmp)`` fills a temporary file that this call created
+    exclusively (``O_EXCL``, random name, same folder, same extension), which then replaces
+    ``path``. A link planted at any name in the folder is never followed (the temporary name
+    is new; ``os.replace`` replaces a link at ``path`` itself, not what it points to), and two
+    writers of one file never share a temporary file."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.stem}.", suffix=path.suffix)
+    os.close(fd)
+    try:
+        write(Path(tmp))
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(tmp)
+        raise
+    return path
+
+
+def write_csv(df: pd.DataFrame, path: str | os.PathLike) -> Path:
+    """``df.to_csv(path, index=False)``, atomically (:func:`write_atomic`)."""
+    return write_atomic(path, lambda tmp: df.to_csv(tmp, index=False))
+
+
+def write_text(text: str, path: str | os.PathLike) -> Path:
+    return write_atomic(path, lambda tmp: tmp.write_text(text))
 
 
 def write_parquet(df: pd.DataFrame, path: str | os.PathLike, metadata: dict | None = None) -> Path:
-    """Write ``df`` to ``path`` atomically (temp file + rename) with JSON metadata under b"tisolar"."""
+    """Write ``df`` to ``path`` atomically (:func:`write_atomic`) with JSON metadata under b"tisolar"."""
     import pyarrow as pa
     import pyarrow.parquet as pq
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
     table = pa.Table.from_pandas(df, preserve_index=False)
     meta = dict(table.schema.metadata or {})
     meta[b"tisolar"] = json.dumps(metadata or {}, default=str).encode()
     table = table.replace_schema_metadata(meta)
-    tmp = path.with_name(path.name + ".tmp")
-    pq.write_table(table, tmp)
-    os.replace(tmp, path)
-    return path
+    return write_atomic(path, lambda tmp: pq.write_table(table, tmp))
 
 
 def read_parquet_metadata(path: str | os.PathLike) -> dict:

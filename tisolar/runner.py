@@ -1,6 +1,7 @@
 """Run a batch of instances to t_end, recording decimated outputs and running metrics."""
 from __future__ import annotations
 
+import math
 import sys
 import time
 from typing import Iterable, Sequence
@@ -14,10 +15,22 @@ from .params.presets import PRESETS, preset
 from .params.table import table_from_instances
 from .results import SimulationResult
 
-__all__ = ["simulate", "Progress", "TEMPERATURE_CHANNELS"]
+__all__ = ["simulate", "summary_metric_columns", "Progress", "TEMPERATURE_CHANNELS"]
 
 TEMPERATURE_CHANNELS = ("T_up_root", "T_low_root", "dT_root", "T_up_mean", "T_low_mean", "dT_mean")
 CLEARANCE_CHANNELS = ("contact_force", "friction_force", "pin_dx", "pin_dy", "wear_depth_max")
+
+
+def summary_metric_columns() -> list[str]:
+    """The columns :func:`simulate` writes into the summary besides the parameters."""
+    return (["instance", "model", "status", "fail_reason", "fail_time", "steps", "rejected_steps",
+             "newton_iterations", "newton_per_step", "jacobian_factorizations"]
+            + [f"final_{name}" for name in OUTPUT_NAMES[1:]] + [f"max_abs_{name}" for name in METRIC_NAMES]
+            + [f"max_{col}" for col in _TEMPERATURE_MAXIMA]
+            + ["impacts", "slip_distance", "max_wear_depth", "wear_peak_angle_deg"])
+
+
+_TEMPERATURE_MAXIMA = ("T_up_root", "T_low_root", "dT_mean")
 
 
 def _channel_available(params: Sequence[InstanceParams]) -> np.ndarray:
@@ -68,13 +81,14 @@ def _names(params: Sequence[InstanceParams], names: Iterable[str] | None) -> lis
     return [by_params.get(p, "custom") for p in params]
 
 
-def simulate(params: InstanceParams | Sequence[InstanceParams], *, t_end: float,
+def simulate(params: "InstanceParams | Sequence[InstanceParams] | pd.DataFrame", *, t_end: float,
              output_dt: float = 0.05, arch: str = "cpu", progress: bool = False,
-             names: Iterable[str] | None = None) -> SimulationResult:
+             names: Iterable[str] | None = None, limits=None) -> SimulationResult:
     """Simulate a batch from t = 0 to ``t_end`` [s], all instances in parallel.
 
     Args:
-        params: one instance or a list (they may mix joints and load cases).
+        params: one instance, a list (they may mix joints and load cases), or a parameter
+            table (a DataFrame, see :func:`tisolar.instances_from_table`).
         t_end: end time [s].
         output_dt: output interval of the time series [s]; each instance records at the
             first step boundary at or after each output time (exactly on it when the output
@@ -83,19 +97,40 @@ def simulate(params: InstanceParams | Sequence[InstanceParams], *, t_end: float,
         arch: Taichi arch (``cpu``, ``cuda``, …).
         progress: print a progress line to stderr.
         names: model label per instance (default: the matching preset name or "custom").
+        limits: :class:`tisolar.limits.Limits`; a batch whose recorded outputs would exceed
+            the memory limit is refused before anything is allocated.
     """
     from .engine import get_engine
     from .state import FailReason, Status
+    from .limits import check_job, estimate_job
     if isinstance(params, InstanceParams):
         params = [params]
+    elif isinstance(params, pd.DataFrame):
+        from .params.table import instances_from_table
+        params = instances_from_table(params)
+    elif isinstance(params, (str, bytes)) or not isinstance(params, Iterable):
+        raise TypeError(f"params: InstanceParams, a list of them or a parameter table (DataFrame) is "
+                        f"required, got {type(params).__name__}" + (" (a preset name? use tisolar.preset(name))"
+                                                                     if isinstance(params, str) else ""))
     params = list(params)
-    if not t_end > 0:
-        raise ValueError(f"t_end = {t_end!r} must be > 0")
-    if not output_dt > 0:
-        raise ValueError(f"output_dt = {output_dt!r} must be > 0")
+    bad = [type(p).__name__ for p in params if not isinstance(p, InstanceParams)]
+    if bad:
+        raise TypeError(f"params: every item must be InstanceParams, got {bad[0]}")
+    if not params:
+        raise ValueError("params: no instances")
+    for name, v in (("t_end", t_end), ("output_dt", output_dt)):
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or not v > 0:
+            raise ValueError(f"{name} = {v!r} must be a finite time > 0 [s]")
     labels = _names(params, names)
     n = len(params)
+    clear = sum(p.joint.kind == "clearance" for p in params) / n
+    check_job(estimate_job(instances=n, batch=n, t_end=t_end, output_dt=output_dt, output_count=len(OUTPUT_NAMES),
+                           clearance_fraction=clear), limits, what=f"a batch of {n} instances to t = {t_end:g} s")
     t0 = time.perf_counter()
+    if progress:
+        sys.stderr.write(f"[tisolar] building and compiling the batch of {n} instances (the first batch of a size "
+                         "compiles its kernels: about a minute cold, seconds from Taichi's cache) …\n")
+        sys.stderr.flush()
     eng = get_engine(params, arch=arch)
     ig, st = eng.integrator, eng.state
     ig.initialize()
@@ -156,7 +191,7 @@ def simulate(params: InstanceParams | Sequence[InstanceParams], *, t_end: float,
     for name, col in (("dT_root", "dT_root"), ("contact_force", "contact_force"),
                       ("late_contact_force", "contact_force")):
         summary.loc[~available[:, OUTPUT_NAMES.index(col)], f"max_abs_{name}"] = np.nan
-    for col in ("T_up_root", "T_low_root", "dT_mean"):
+    for col in _TEMPERATURE_MAXIMA:
         summary[f"max_{col}"] = ts.groupby("instance")[col].max().reindex(range(n)).to_numpy()
     # clearance joint: impacts, slip and the wear profile (body frame, angle from body +x)
     clear = np.array([p.joint.kind == "clearance" for p in params])
@@ -175,7 +210,7 @@ def simulate(params: InstanceParams | Sequence[InstanceParams], *, t_end: float,
             for i in range(n) if clear[i]]
     wear_profiles = pd.concat(rows, ignore_index=True) if rows else pd.DataFrame(
         columns=["instance", "angle_deg", "wear_depth"])
-    from . import __version__
+    from ._version import __version__
     meta = dict(version=__version__, t_end=t_end, output_dt=output_dt, arch=arch, instance_count=n)
     return SimulationResult(summary=summary, timeseries=ts, wear_profiles=wear_profiles,
                             wall_time=wall, compile_time=compile_time, metadata=meta)

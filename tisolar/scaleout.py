@@ -55,6 +55,26 @@ def dask_shard_task(study, params, index: int, first: int, arch: str, cpu_thread
                          worker=f"{socket.gethostname()}:{os.getpid()}")
 
 
+def _connect(distributed, address: str, timeout: float = 10.0):
+    """A client of the scheduler at ``address``, or a ConnectionError saying why not, fast
+    (distributed itself retries for 30 s and then raises from deep inside)."""
+    from urllib.parse import urlsplit
+    u = urlsplit(address if "://" in address else f"tcp://{address}")
+    if u.scheme not in ("tcp", "tls") or not u.hostname or u.port is None:
+        raise ConnectionError(f"--address {address!r}: expected tcp://HOST:PORT or tls://HOST:PORT")
+    try:
+        with socket.create_connection((u.hostname, u.port), timeout=timeout):
+            pass
+    except OSError as e:
+        raise ConnectionError(f"cannot reach a Dask scheduler at {address} ({e.strerror or e}); is it running "
+                              "and reachable from here?") from None
+    try:
+        return distributed.Client(address, timeout=timeout)
+    except (OSError, TimeoutError) as e:
+        raise ConnectionError(f"{address} accepted a connection but is not a Dask scheduler that answers "
+                              f"({type(e).__name__}: {e})") from None
+
+
 def _local_cluster(distributed, n_workers: int | None, cpu_threads: int | None):
     cores = os.cpu_count() or 1
     n_workers = n_workers or cores
@@ -89,7 +109,7 @@ def run_on_dask(plan: StudyPlan, *, arch: str, client=None, address: str | None 
     threads = cpu_threads
     if client is None:
         if address is not None:
-            client = distributed.Client(address)
+            client = _connect(distributed, address)
         else:
             cluster, threads = _local_cluster(distributed, n_workers, cpu_threads)
             owned.append(cluster)

@@ -9,12 +9,12 @@ attitude_threshold, settle_by`` and the tables ``[overrides]``, ``[grid]``, ``[s
 """
 from __future__ import annotations
 
+import math
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
-
-from .ensemble import EnsembleStudy
+from .ensemble import EnsembleStudy, check_study_settings, study_summary_columns
 from .sampling import distribution_from_dict, grid, latin_hypercube, monte_carlo
 
 __all__ = ["StudyFileError", "StudySpec", "load_study"]
@@ -56,70 +56,220 @@ def _merge(full: dict, quick: dict) -> dict:
     return out
 
 
-def load_study(path, *, quick: bool = False) -> StudySpec:
-    """Read and validate a study file; ``quick`` applies its ``[quick]`` table."""
+def _number(where: str, v, *, integer: bool = False, positive: bool = False, nonneg: bool = False) -> float:
+    """A finite number from a TOML value: a number or an expression string (``"0.1*pi"``)."""
+    from .expr import ExprError, evaluate, looks_numeric
+    if isinstance(v, str):
+        if not looks_numeric(v):
+            raise StudyFileError(f"{where} = {v!r} is invalid: a number (or an expression such as \"0.1*pi\") "
+                                 "is required")
+        try:
+            v = evaluate(v)
+        except ExprError as e:
+            raise StudyFileError(f"{where}: {e}") from None
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        raise StudyFileError(f"{where} = {v!r} is invalid: a number is required")
+    if not math.isfinite(v):
+        raise StudyFileError(f"{where} = {v!r} is invalid: a finite number is required")
+    if integer:
+        if not float(v).is_integer():
+            raise StudyFileError(f"{where} = {v!r} is invalid: an integer is required")
+        v = int(v)
+    if positive and not v > 0:
+        raise StudyFileError(f"{where} = {v!r} is invalid: it must be > 0")
+    if nonneg and v < 0:
+        raise StudyFileError(f"{where} = {v!r} is invalid: it must be >= 0")
+    return v
+
+
+def _param_value(where: str, v):
+    """A parameter value as a user writes it: a number, an expression string, a word, a bool."""
+    from .expr import looks_numeric
+    if isinstance(v, dict):
+        # TOML reads `spring.preload_angle = …` as a table `spring`
+        inner = next(iter(v), "field")
+        raise StudyFileError(f"{where}: a dotted parameter name must be quoted in TOML: "
+                             f"\"{where.rsplit(' ', 1)[-1]}.{inner}\" = …")
+    if isinstance(v, str):
+        return _number(where, v) if looks_numeric(v) else v
+    if isinstance(v, float) and not math.isfinite(v):
+        raise StudyFileError(f"{where} = {v!r} is invalid: a finite number is required")
+    if not isinstance(v, (bool, int, float)):
+        raise StudyFileError(f"{where} = {v!r} is invalid: a number, a word or true/false is required")
+    return v
+
+
+def _table(where: str, v) -> dict:
+    if not isinstance(v, dict):
+        raise StudyFileError(f"{where} must be a table ([...] section), got {v!r}")
+    return v
+
+
+def _string(where: str, v) -> str:
+    if not isinstance(v, str):
+        raise StudyFileError(f"{where} = {v!r} is invalid: a string is required")
+    return v
+
+
+def _read(path: Path) -> str:
+    if not path.exists():
+        raise StudyFileError(f"{path}: no such file")
+    if path.is_dir():
+        raise StudyFileError(f"{path}: is a folder, not a study file")
+    try:
+        return path.read_text(encoding="utf-8")
+    except UnicodeDecodeError:
+        raise StudyFileError(f"{path}: not a text (TOML) file") from None
+    except OSError as e:
+        raise StudyFileError(f"{path}: cannot read it ({e.strerror})") from None
+
+
+def load_study(path, *, quick: bool = False, limits=None, overrides=None, n: int | None = None,
+               seed: int | None = None) -> StudySpec:
+    """Read and validate a study file; ``quick`` applies its ``[quick]`` table.
+
+    Every key is checked (type, range, the map and statistics columns it names) and the
+    study's size against ``limits`` (:class:`tisolar.limits.Limits`) before any table is
+    built, so a bad file costs an error line naming the file and the key.
+
+    Args:
+        overrides: ``{parameter: value}`` applied on top of the file's ``[overrides]``
+            (the CLI's ``--set``).
+        n: replaces ``[sample] n``; seed: replaces ``seed``.
+    """
+    from .limits import LimitError, check_job, estimate_job
     path = Path(path)
-    text = path.read_text()
+    text = _read(path)
     try:
         raw = tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
         raise StudyFileError(f"{path}: {e}") from None
     _check_keys(str(path), raw, _TOP)
-    quick_tbl = raw.pop("quick", {})
+    if quick and "quick" not in raw:
+        raise StudyFileError(f"{path}: --quick, but the study has no [quick] table")
+    quick_tbl = _table(f"{path} [quick]", raw.pop("quick", {}))
     _check_keys(f"{path} [quick]", quick_tbl, _TOP - {"quick"})
     cfg = _merge(raw, quick_tbl) if quick else raw
     for tbl, allowed in _TABLES.items():
         if tbl in cfg:
-            if not isinstance(cfg[tbl], dict):
-                raise StudyFileError(f"{path}: [{tbl}] must be a table")
-            _check_keys(f"{path} [{tbl}]", cfg[tbl], allowed)
-    for m, spec in cfg.get("maps", {}).items():
-        _check_keys(f"{path} [maps.{m}]", spec, _MAP_KEYS)
+            _check_keys(f"{path} [{tbl}]", _table(f"{path} [{tbl}]", cfg[tbl]), allowed)
+    for tbl in ("overrides", "grid"):
+        if tbl in cfg:
+            _table(f"{path} [{tbl}]", cfg[tbl])
+    where = str(path)
+    name = _string(f"{where}: name", cfg.get("name", path.stem))
+    base = _string(f"{where}: base", cfg.get("base", "III"))
+    arch = _string(f"{where}: arch", cfg.get("arch", "cpu"))
+    from .backend import ARCHES
+    if arch not in ARCHES:
+        raise StudyFileError(f"{where}: arch = {arch!r} is invalid: allowed {', '.join(ARCHES)}")
+    t_end = _number(f"{where}: t_end", cfg.get("t_end", 10.0), positive=True)
+    output_dt = _number(f"{where}: output_dt", cfg.get("output_dt", 0.05), positive=True)
+    chunk_size = _number(f"{where}: chunk_size", cfg.get("chunk_size", 256), integer=True, positive=True)
+    seed = _number(f"{where}: seed", cfg.get("seed", 0) if seed is None else seed, integer=True, nonneg=True)
+    settle_time = _number(f"{where}: settle_time", cfg.get("settle_time", 0.0), nonneg=True)
+    threshold = _number(f"{where}: attitude_threshold", cfg.get("attitude_threshold", 1e-4), positive=True)
+    settle_by = cfg.get("settle_by")
+    if settle_by is not None:
+        settle_by = _number(f"{where}: settle_by", settle_by, nonneg=True)
+    ov = {k: _param_value(f"{where} [overrides] {k}", v) for k, v in cfg.get("overrides", {}).items()}
+    ov.update(overrides or {})
+    outputs = cfg.get("outputs", {})
+    ts_cols = outputs.get("timeseries")
+    if ts_cols is not None and (not isinstance(ts_cols, list) or not all(isinstance(c, str) for c in ts_cols)):
+        raise StudyFileError(f"{where} [outputs] timeseries = {ts_cols!r} is invalid: a list of channel names")
+    ts_dt = outputs.get("timeseries_dt")
+    if ts_dt is not None:
+        ts_dt = _number(f"{where} [outputs] timeseries_dt", ts_dt, positive=True)
+    maps = dict(cfg.get("maps", {}))
+    for m, spec in maps.items():
+        _check_keys(f"{where} [maps.{m}]", _table(f"{where} [maps.{m}]", spec), _MAP_KEYS)
         if "x" not in spec or (m == "stability" and "y" not in spec):
-            raise StudyFileError(f"{path} [maps.{m}]: needs x" + (" and y" if m == "stability" else ""))
-    seed = int(cfg.get("seed", 0))
-    # the parameter table: a grid, samples, or the product of both
-    tables = []
-    if cfg.get("grid"):
-        for k, v in cfg["grid"].items():
-            if not isinstance(v, list) or not v:
-                raise StudyFileError(f"{path} [grid] {k}: a non-empty list of values is required")
-        tables.append(grid(cfg["grid"]))
-    if cfg.get("sample"):
-        s = cfg["sample"]
-        method = s.get("method", "lhs")
+            raise StudyFileError(f"{where} [maps.{m}]: needs x" + (" and y" if m == "stability" else ""))
+        for k, v in spec.items():
+            _string(f"{where} [maps.{m}] {k}", v)
+    mc = dict(cfg.get("mc", {}))
+    if "columns" in mc and (not isinstance(mc["columns"], list) or not mc["columns"]
+                            or not all(isinstance(c, str) for c in mc["columns"])):
+        raise StudyFileError(f"{where} [mc] columns = {mc['columns']!r} is invalid: a list of summary columns")
+    if "exceed" in mc:
+        mc["exceed"] = {k: _number(f"{where} [mc.exceed] {k}", v)
+                        for k, v in _table(f"{where} [mc.exceed]", mc["exceed"]).items()}
+    # the size, before any table is built
+    grid_axes = {}
+    for k, v in cfg.get("grid", {}).items():
+        if isinstance(v, dict):
+            _param_value(f"{where} [grid] {k}", v)
+        if not isinstance(v, list) or not v:
+            raise StudyFileError(f"{where} [grid] {k}: a non-empty list of values is required")
+        grid_axes[k] = [_param_value(f"{where} [grid] {k}[{i}]", x) for i, x in enumerate(v)]
+    rows = math.prod(len(v) for v in grid_axes.values()) if grid_axes else 1
+    sample = cfg.get("sample")
+    if sample:
+        method = sample.get("method", "lhs")
         if method not in ("lhs", "mc"):
-            raise StudyFileError(f"{path} [sample] method = {method!r} is invalid: allowed 'lhs', 'mc'")
-        n = s.get("n")
-        if not isinstance(n, int) or n < 1:
-            raise StudyFileError(f"{path} [sample] n = {n!r} is invalid: a positive integer is required")
-        try:
-            dists = {k: distribution_from_dict(k, v) for k, v in s.get("dists", {}).items()}
-        except ValueError as e:
-            raise StudyFileError(f"{path}: {e}") from None
+            raise StudyFileError(f"{where} [sample] method = {method!r} is invalid: allowed 'lhs', 'mc'")
+        n_s = sample.get("n") if n is None else n
+        if isinstance(n_s, bool) or not isinstance(n_s, int) or n_s < 1:
+            raise StudyFileError(f"{where} [sample] n = {n_s!r} is invalid: a positive integer is required")
+        rows *= n_s
+    elif n is not None:
+        raise StudyFileError(f"{where}: --n needs a [sample] table")
+    if not grid_axes and not sample:
+        raise StudyFileError(f"{where}: give a [grid] or a [sample] table")
+    try:
+        est = estimate_job(instances=rows, batch=min(chunk_size, rows), t_end=t_end, output_dt=output_dt,
+                           output_count=_output_count(), kept_channels=len(ts_cols or []), kept_dt=ts_dt)
+        check_job(est, limits, what=f"{where}")
+    except LimitError as e:
+        raise StudyFileError(str(e)) from None
+    tables = []
+    if grid_axes:
+        tables.append(grid(grid_axes))
+    if sample:
+        dists = {}
+        for k, v in _table(f"{where} [sample.dists]", sample.get("dists", {})).items():
+            spec = _table(f"{where} [sample.dists.{k}]", v)
+            spec = {kk: (vv if kk == "dist" else _number(f"{where} [sample.dists.{k}] {kk}", vv))
+                    for kk, vv in spec.items()}
+            try:
+                dists[k] = distribution_from_dict(k, spec)
+            except ValueError as e:
+                raise StudyFileError(f"{where}: {e}") from None
         if not dists:
-            raise StudyFileError(f"{path} [sample]: no [sample.dists.<parameter>] given")
-        tables.append((latin_hypercube if method == "lhs" else monte_carlo)(dists, n, seed))
-    if not tables:
-        raise StudyFileError(f"{path}: give a [grid] or a [sample] table")
+            raise StudyFileError(f"{where} [sample]: no [sample.dists.<parameter>] given")
+        tables.append((latin_hypercube if method == "lhs" else monte_carlo)(dists, n_s, seed))
     table = tables[0]
     if len(tables) == 2:
         table = tables[0].merge(tables[1], how="cross")
-    outputs = cfg.get("outputs", {})
     try:
         study = EnsembleStudy(
-            params=table, base=cfg.get("base", "III"), t_end=float(cfg.get("t_end", 10.0)),
-            overrides=dict(cfg.get("overrides", {})), output_dt=float(cfg.get("output_dt", 0.05)),
-            timeseries_columns=outputs.get("timeseries"), timeseries_dt=outputs.get("timeseries_dt"),
-            chunk_size=int(cfg.get("chunk_size", 256)), settle_time=float(cfg.get("settle_time", 0.0)),
-            attitude_threshold=float(cfg.get("attitude_threshold", 1e-4)),
-            settle_by=cfg.get("settle_by"), seed=seed, name=str(cfg.get("name", path.stem)), source=text,
-            arch=str(cfg.get("arch", "cpu")))
-        study.instances()        # validate the rows (ParamError names row and column)
+            params=table, base=base, t_end=float(t_end), overrides=ov, output_dt=float(output_dt),
+            timeseries_columns=ts_cols, timeseries_dt=ts_dt, chunk_size=chunk_size,
+            settle_time=float(settle_time), attitude_threshold=float(threshold), settle_by=settle_by,
+            seed=seed, name=name, source=text, arch=arch)
+        check_study_settings(study)
+        study.validate()        # every row (ParamError names row and column), kept for plan_study
     except ValueError as e:
-        raise StudyFileError(f"{path}: {e}") from None
-    if study.chunk_size < 1 or not study.t_end > 0:
-        raise StudyFileError(f"{path}: chunk_size must be >= 1 and t_end > 0")
-    return StudySpec(study=study, maps=dict(cfg.get("maps", {})), mc=dict(cfg.get("mc", {})))
+        raise StudyFileError(f"{where}: {e}") from None
+    known = set(study_summary_columns(study))
+    for m, spec in maps.items():
+        for k in ("x", "y", "value"):
+            if k in spec and spec[k] not in known:
+                raise StudyFileError(f"{where} [maps.{m}] {k} = {spec[k]!r}: not a column of the summary"
+                                     + _close(spec[k], known))
+    for c in list(mc.get("columns", [])) + list(mc.get("exceed", {})):
+        if c not in known:
+            raise StudyFileError(f"{where} [mc]: {c!r} is not a column of the summary" + _close(c, known))
+    return StudySpec(study=study, maps=maps, mc=mc)
 
 
+def _close(name: str, known) -> str:
+    import difflib
+    close = difflib.get_close_matches(name, sorted(known), n=3)
+    return f"; did you mean {', '.join(close)}?" if close else ""
+
+
+def _output_count() -> int:
+    from .dims import OUTPUT_NAMES
+    return len(OUTPUT_NAMES)

@@ -8,8 +8,13 @@ from typing import Mapping, Sequence
 import numpy as np
 import pandas as pd
 
-__all__ = ["instance_metrics", "group_stats", "wear_map", "stability_map", "mc_statistics",
+__all__ = ["INSTANCE_METRIC_COLUMNS", "instance_metrics", "group_stats", "wear_map", "stability_map", "mc_statistics",
            "wilson_interval"]
+
+
+INSTANCE_METRIC_COLUMNS = ("attitude_max_after_settle", "attitude_rms_after_settle", "settling_time", "settled",
+                           "tip_rms_after_settle")
+"""The columns :func:`instance_metrics` adds to a study's summary."""
 
 
 def instance_metrics(ts: pd.DataFrame, *, settle_time: float, attitude_threshold: float,

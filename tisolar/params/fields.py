@@ -70,6 +70,9 @@ def validate_section(obj, section: str) -> None:
         elif isinstance(f.default, float) or f.default is None:
             if v is None and f.default is None:
                 continue
+            if isinstance(v, bool):
+                # float(True) == 1.0: a yes/no is never a quantity
+                raise ParamError(f"{where} = {v!r} is invalid: a number in {_range_text(m)} is required")
             try:
                 v = float(v)
             except (TypeError, ValueError):

@@ -88,12 +88,16 @@ class InstanceParams:
         fields they set.
         """
         by_section: dict[str, dict[str, Any]] = {}
+        given: dict[tuple[str, str], str] = {}     # (section, field) -> the key that set it
         for key, value in overrides.items():
+            user_key = key
             if key in DERIVED_ALIASES:
                 path = DERIVED_ALIASES[key]
                 pin = overrides.get("joint.pin_radius", overrides.get("pin_radius", self.joint.pin_radius))
                 if path == "joint.clearance":
                     try:
+                        if isinstance(value, bool):
+                            raise TypeError
                         c = float(value)
                     except (TypeError, ValueError):
                         raise ParamError(f"joint.clearance = {value!r} is invalid: a number is required") from None
@@ -102,6 +106,11 @@ class InstanceParams:
                     value = float(pin) + c
                     key = "joint.sleeve_radius"
             sec, name = resolve_path(key)
+            if (sec, name) in given:
+                # two names for one parameter (an alias and its path, or clearance and the
+                # sleeve radius it sets): neither may silently win
+                raise ParamError(f"{given[sec, name]!r} and {user_key!r} both set {sec}.{name}; give one of them")
+            given[sec, name] = user_key
             by_section.setdefault(sec, {})[name] = value
         new = {}
         for sec, vals in by_section.items():

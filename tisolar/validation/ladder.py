@@ -14,6 +14,7 @@ from typing import Callable
 import numpy as np
 
 from ..params import InstanceParams, preset
+from ..results import write_text
 from .records import Record
 from .references import arc_tip, cantilever_frequencies, elastica_tip, thermal_column_reference
 
@@ -365,6 +366,11 @@ def _plots(ctx: dict, out: Path) -> list[str]:
     return files
 
 
+def select_cases(only: list[str]) -> list[str]:
+    """The case names that ``only`` (names or prefixes, either way round) selects."""
+    return [name for name in CASES if any(name.startswith(o) or o.startswith(name) for o in only)]
+
+
 def run_ladder(out_dir: Path, *, only: list[str] | None = None, progress: bool = True) -> list[Record]:
     """Run the selected cases (names or prefixes of CASES), write validation.json and report.md."""
     out = Path(out_dir)
@@ -372,15 +378,16 @@ def run_ladder(out_dir: Path, *, only: list[str] | None = None, progress: bool =
     ctx: dict = {}
     records: list[Record] = []
     timings = {}
+    chosen = select_cases(only) if only else list(CASES)
     for name, case in CASES.items():
-        if only and not any(name.startswith(o) or o.startswith(name) for o in only):
+        if name not in chosen:
             continue
         t0 = time.perf_counter()
         if progress:
             print(f"validate: {name} …", flush=True)
         records.extend(case(ctx))
         timings[name] = time.perf_counter() - t0
-    (out / "validation.json").write_text(json.dumps([r.as_dict() for r in records], indent=2))
+    write_text(json.dumps([r.as_dict() for r in records], indent=2), out / "validation.json")
     plots = _plots(ctx, out)
     lines = ["# tisolar validation report", "",
              "| record | value | reference | rel. error | tolerance | passed |",
@@ -393,5 +400,5 @@ def run_ladder(out_dir: Path, *, only: list[str] | None = None, progress: bool =
         lines.append(f"- **{r.name}**: reference: {r.reference_source}. Tolerance: {r.tolerance_reason}.")
     lines += ["", "## Case run times", ""] + [f"- {k}: {v:.1f} s" for k, v in timings.items()]
     lines += [""] + [f"![{p}]({p})" for p in plots]
-    (out / "report.md").write_text("\n".join(lines) + "\n")
+    write_text("\n".join(lines) + "\n", out / "report.md")
     return records
