@@ -301,9 +301,18 @@ def _common(p, *, out: str, arch: str | None = "cpu", force: bool = True, limits
     p.add_argument("--quiet", action="store_true", help="no progress lines, no Taichi banner")
 
 
+class _HelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
+    """Shows each option's default, except flags, unset options and helps that state their own."""
+
+    def _get_help_string(self, action):
+        if action.default in (None, False) or "default" in (action.help or ""):
+            return action.help
+        return super()._get_help_string(action)
+
+
 def build_parser() -> argparse.ArgumentParser:
     from ._version import __version__
-    fmt = argparse.ArgumentDefaultsHelpFormatter
+    fmt = _HelpFormatter
     ap = argparse.ArgumentParser(prog="tisolar", description=__doc__, formatter_class=fmt)
     ap.add_argument("--version", action="version", version=f"tisolar {__version__}")
     sub = ap.add_subparsers(dest="command", required=True)

@@ -63,6 +63,9 @@ def test_checkpoints_carry_the_plan_not_the_table(finished):
     assert table["preload_angle"].tolist() == [2.0, 2.1, 2.2, 2.3, 2.4]
     # the user's column is in the summary exactly as given, beside the parameter it sets
     assert res.summary["preload_angle"].tolist() == [2.0, 2.1, 2.2, 2.3, 2.4]
+    # the columns a study file's maps are checked against are the columns a summary has
+    from tisolar.ensemble import study_summary_columns
+    assert set(res.summary.columns) == set(study_summary_columns(_study(2)))
 
 
 def test_another_study_into_a_finished_folder_is_refused(finished, tmp_path):
