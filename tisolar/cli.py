@@ -260,25 +260,20 @@ def _positive(text: str, what: str = "a finite number > 0") -> float:
     return float(v)
 
 
-def _count(text: str) -> int:
-    """argparse type: an integer >= 1."""
-    try:
-        v = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is invalid: an integer >= 1 is required") from None
-    if v < 1:
-        raise argparse.ArgumentTypeError(f"{text!r} is invalid: an integer >= 1 is required")
-    return v
+def _integer(minimum: int):
+    """argparse type: an integer >= ``minimum``."""
+    def parse(text: str) -> int:
+        try:
+            v = int(text)
+        except ValueError:
+            v = None
+        if v is None or v < minimum:
+            raise argparse.ArgumentTypeError(f"{text!r} is invalid: an integer >= {minimum} is required")
+        return v
+    return parse
 
 
-def _natural(text: str) -> int:
-    try:
-        v = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is invalid: an integer >= 0 is required") from None
-    if v < 0:
-        raise argparse.ArgumentTypeError(f"{text!r} is invalid: an integer >= 0 is required")
-    return v
+_count, _natural = _integer(1), _integer(0)
 
 
 def _common(p, *, out: str, arch: str | None = "cpu", force: bool = True, limits: bool = True) -> None:
