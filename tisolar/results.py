@@ -4,7 +4,7 @@ from __future__ import annotations
 import contextlib
 import json
 import os
-import tempfile
+import secrets
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
@@ -16,6 +16,20 @@ __all__ = ["SimulationResult", "write_atomic", "write_csv", "write_text", "write
            "read_parquet_metadata"]
 
 
+def _exclusive_temporary(path: Path) -> str:
+    """Create (O_EXCL, never through a link) an empty file beside ``path`` with a random name
+    and the permissions an ordinary file gets (0666 less the umask, unlike mkstemp's 0600)."""
+    for _ in range(100):
+        tmp = path.with_name(f".{path.stem}.{secrets.token_hex(6)}{path.suffix}")
+        try:
+            fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_NOFOLLOW", 0), 0o666)
+        except FileExistsError:
+            continue
+        os.close(fd)
+        return str(tmp)
+    raise FileExistsError(f"no free temporary name beside {path}")
+
+
 def write_atomic(path: str | os.PathLike, write: Callable[[Path], object]) -> Path:
     """Write a file atomically: ``write(tmp)`` fills a temporary file that this call created
     exclusively (``O_EXCL``, random name, same folder, same extension), which then replaces
@@ -24,8 +38,7 @@ def write_atomic(path: str | os.PathLike, write: Callable[[Path], object]) -> Pa
     writers of one file never share a temporary file."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.stem}.", suffix=path.suffix)
-    os.close(fd)
+    tmp = _exclusive_temporary(path)
     try:
         write(Path(tmp))
         os.replace(tmp, path)
