@@ -1,0 +1,60 @@
+"""The regression cases: every preset over a short span, plus variants that reach the code
+paths a 1.5 s run of the presets would not (the sunrise flux inside the span, the dense
+reference solver, full Newton without Jacobian reuse).
+
+The golden table (``golden.parquet``) holds each case's summary and samples of its time
+series as this code produced them; ``update_golden.py`` regenerates it and ``REFERENCE``
+says from which commit and why. Tests never regenerate it.
+"""
+from __future__ import annotations
+
+from tisolar.params import preset_names
+
+T_END = 1.5
+"""Simulated span of every case [s]: the manoeuvre's force acts from 0 to 1.2 s."""
+
+OUTPUT_DT = 0.05
+SAMPLE_EVERY = 3
+"""Time-series frames kept in the table: every third output frame (and the last)."""
+
+VARIANTS = {
+    "I+sun": ("I", {"thermal.sunrise_time": 0.0}),
+    "IJ-T-M+sun": ("IJ-T-M", {"thermal.sunrise_time": 0.0}),
+    "CJ-T-M+sun": ("CJ-T-M", {"thermal.sunrise_time": 0.0}),
+    "IJ-T-M+sun+dense": ("IJ-T-M", {"thermal.sunrise_time": 0.0, "integrator.linear_solver": "dense"}),
+    "CJ-M+full-newton": ("CJ-M", {"integrator.jacobian_reuse": False}),
+}
+
+REFERENCE = {
+    # 2026-12-13: first table, produced before the integrator was split into its physics
+    # (issue 14); every later refactor must reproduce it bit for bit.
+    "commit": "10316f2",
+    "date": "2026-12-13",
+    "why": "golden guard for the renovation of the integrator (issue 14)",
+}
+
+
+def cases() -> dict[str, tuple[str, dict]]:
+    """Case name → (preset, overrides)."""
+    out = {name: (name, {}) for name in preset_names()}
+    out.update(VARIANTS)
+    return out
+
+
+def run_cases():
+    """Run every case as one batch; return (summary, sampled time series) as the golden
+    table compares them."""
+    import numpy as np
+
+    from tisolar import preset
+    from tisolar.runner import simulate
+    names = list(cases())
+    params = [preset(p, ov) for p, ov in cases().values()]
+    res = simulate(params, t_end=T_END, output_dt=OUTPUT_DT, names=names)
+    summary = res.summary.copy()
+    ts = res.timeseries.copy()
+    k = ts.groupby("instance").cumcount()
+    last = ts.groupby("instance")["t"].transform("max") == ts["t"]
+    ts = ts[(k % SAMPLE_EVERY == 0) | last].reset_index(drop=True)
+    ts.insert(0, "case", np.array(names)[ts["instance"].to_numpy()])
+    return summary, ts
