@@ -168,7 +168,7 @@ def _cmd_ensemble(args) -> int:
 def write_study_reductions(spec, res, out: Path) -> list[Path]:
     """Maps, Monte Carlo tables and their plots for a finished study."""
     from .plotting import plot_distributions, plot_heatmap, plot_scatter_bands
-    from .results import write_csv, write_parquet
+    from .files import write_csv, write_parquet
     from .tables import group_stats, mc_statistics, stability_map, wear_map
     files = []
     s = res.summary
@@ -362,7 +362,7 @@ def main(argv=None) -> int:
     if getattr(args, "quiet", False):
         # Taichi prints its banner on stdout when it is first imported
         os.environ["ENABLE_TAICHI_HEADER_PRINT"] = "0"
-    from .ensemble import StudyError
+    from .study import StudyError
     from .studyfile import StudyFileError
     try:
         return args.func(args)

@@ -11,6 +11,7 @@ import taichi as ti
 from .dims import Dims
 from .kernels.ancf import element_mass_pattern
 from .params.instance import InstanceParams
+from .thermal import steady_curvature
 
 __all__ = ["JointKind", "ThermalMode", "Model", "build_model", "check_batch", "KERNEL_PARAMS"]
 
@@ -74,7 +75,7 @@ def _row(p: InstanceParams) -> dict:
         thermal_mode=int({"none": ThermalMode.NONE, "prescribed": ThermalMode.PRESCRIBED,
                           "fem": ThermalMode.FEM}[p.thermal.load]),
         sunrise_time=p.thermal.sunrise_time, thermal_tau=p.thermal.time_constant,
-        kappa_ss=p.thermal_curvature_steady if p.thermal.load == "prescribed" else 0.0,
+        kappa_ss=steady_curvature(p) if p.thermal.load == "prescribed" else 0.0,
         eps_t_ss=p.thermal.axial_strain_steady,
         penumbra=p.thermal.penumbra_duration, penumbra_smooth=int(p.thermal.penumbra_shape == "smooth"),
         sun_ux=math.cos(p.thermal.sun_angle), sun_uy=math.sin(p.thermal.sun_angle),

@@ -125,7 +125,7 @@ class OutDir:
 
     def _write_marker(self, name: str | None) -> None:
         from ._version import __version__
-        from .results import write_text
+        from .files import write_text
         mark = dict(kind=self.kind, identity=self.identity, name=name, version=__version__,
                     created=_dt.datetime.now().isoformat(timespec="seconds"))
         old = self.marker()

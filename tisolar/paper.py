@@ -15,7 +15,7 @@ import numpy as np
 import pandas as pd
 
 from .params import preset
-from .results import write_csv, write_text
+from .files import write_csv, write_text
 from .runner import simulate
 
 __all__ = ["MODELS", "SIX", "run_paper", "claims_table", "FIGURES"]

@@ -13,7 +13,7 @@ def save(fig, path, *, dpi: int = 110) -> Path:
     """tight_layout, write the PNG, close the figure."""
     import matplotlib.pyplot as plt
     fig.tight_layout()
-    from .results import write_atomic
+    from .files import write_atomic
     try:
         return write_atomic(path, lambda tmp: fig.savefig(tmp, dpi=dpi))
     finally:

@@ -1,12 +1,12 @@
 """Scale-out: the shards of a study as Dask ``distributed`` tasks.
 
 The driver (:func:`run_on_dask`) plans the study exactly as a local run does
-(:func:`tisolar.ensemble.plan_study`: same validation, same shard boundaries, same
+(:func:`tisolar.shards.plan_study`: same validation, same shard boundaries, same
 fingerprint), submits one task per shard that is not already checkpointed, and writes each
 shard's checkpoint as its result arrives — so a driver that dies resumes with ``--resume``
 like a local run, and a worker that dies only costs the shards it was running: the scheduler
 re-runs them elsewhere (Dask reschedules tasks of lost workers; ``retries`` re-runs tasks
-that raised). Each task is one tisolar batch (:func:`tisolar.ensemble.run_shard`) in the
+that raised). Each task is one tisolar batch (:func:`tisolar.shards.run_shard`) in the
 worker's process; Taichi is initialised once per worker process and its compiled engines
 are reused by every later shard of that size, so the compile cost is paid once per worker
 (and cut to seconds by Taichi's offline cache on that machine).
@@ -28,7 +28,7 @@ import threading
 import time
 import uuid
 
-from .ensemble import Shard, ShardProgress, StudyPlan, run_shard
+from .shards import Shard, ShardProgress, StudyPlan, run_shard
 
 __all__ = ["run_on_dask", "dask_shard_task", "require_distributed"]
 

@@ -14,7 +14,8 @@ import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .ensemble import EnsembleStudy, check_study_settings, study_summary_columns
+from .shards import check_study_settings, study_summary_columns
+from .study import EnsembleStudy
 from .sampling import distribution_from_dict, grid, latin_hypercube, monte_carlo
 
 __all__ = ["StudyFileError", "StudySpec", "load_study"]

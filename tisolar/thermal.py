@@ -9,11 +9,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["STEFAN_BOLTZMANN", "SteadyProfile", "steady_state", "ThermalLoads",
+from .constants import STEFAN_BOLTZMANN
+
+__all__ = ["STEFAN_BOLTZMANN", "steady_curvature", "SteadyProfile", "steady_state", "ThermalLoads",
            "section_thermal_loads", "layer_stack"]
 
-STEFAN_BOLTZMANN = 5.67e-8
-"""σ_T [W/(m²·K⁴)] as the paper uses it (Sect. 3.2)."""
 
 
 def layer_stack(panel):
@@ -123,3 +123,13 @@ def section_thermal_loads(panel, y, temperature, t_ref) -> ThermalLoads:
         # ∫ T(y) y dy for linear T on [ya, yb]
         m_t += e * alpha * panel.width * h * (ta * (2 * ya + yb) + tb * (ya + 2 * yb)) / 6.0
     return ThermalLoads(axial_strain=n_t / sp.ea, curvature=-m_t / sp.ei, force=n_t, moment=m_t)
+
+
+def steady_curvature(p) -> float:
+    """κ_ss [1/m] of an instance (:class:`tisolar.params.InstanceParams`): its
+    ``thermal.curvature_steady`` if given, else the closed-form steady sandwich balance
+    (the prescribed thermal load's plateau)."""
+    if p.thermal.curvature_steady is not None:
+        return float(p.thermal.curvature_steady)
+    ss = steady_state(p.panel, p.thermal)
+    return section_thermal_loads(p.panel, ss.y, ss.temperature, p.thermal.initial_temperature).curvature

@@ -29,6 +29,7 @@ LOAD_SHIFT = 0.0   # Exudyn passes the step-end time to the pre-step function (m
 
 from tisolar.params import InstanceParams
 from tisolar.runner import simulate
+from tisolar.thermal import steady_curvature
 
 
 def case_params(case: str, t_end: float) -> InstanceParams:
@@ -117,7 +118,7 @@ def run_exudyn(p: InstanceParams, t_end: float, h: float):
         mbs.AddLoad(LoadCoordinate(markerNumber=m_root[3], loadUserFunction=load_sy))
 
     th_p = p.thermal
-    kss = p.thermal_curvature_steady
+    kss = steady_curvature(p)
 
     def pre_step(mbs_, t):
         te = t + LOAD_SHIFT * h   # the load at the step-end time, as tisolar evaluates it

@@ -12,7 +12,7 @@ sys.path.insert(0, str(HERE))
 
 from cases import REFERENCE, run_cases  # noqa: E402
 
-from tisolar.results import read_parquet_metadata  # noqa: E402
+from tisolar.files import read_parquet_metadata  # noqa: E402
 
 
 @pytest.fixture(scope="module")

@@ -13,7 +13,7 @@ sys.path.insert(0, str(HERE))
 
 from cases import REFERENCE, run_cases  # noqa: E402
 
-from tisolar.results import write_parquet  # noqa: E402
+from tisolar.files import write_parquet  # noqa: E402
 
 
 def main() -> None:

@@ -7,9 +7,9 @@ Taichi functions here are pure; the integrator owns the fields.
 """
 import taichi as ti
 
-__all__ = ["STEFAN_BOLTZMANN", "solar_flux", "thomas_solve_inplace"]
+from ..constants import STEFAN_BOLTZMANN
 
-STEFAN_BOLTZMANN = 5.67e-8
+__all__ = ["STEFAN_BOLTZMANN", "solar_flux", "thomas_solve_inplace"]
 
 
 @ti.func

@@ -71,16 +71,6 @@ class InstanceParams:
         """Total panel mass ρA·L [kg]."""
         return self.section.rho_a * self.panel.length
 
-    @property
-    def thermal_curvature_steady(self) -> float:
-        """κ_ss [1/m]: the given value, or the closed-form steady sandwich balance."""
-        if self.thermal.curvature_steady is not None:
-            return float(self.thermal.curvature_steady)
-        from ..thermal import steady_state, section_thermal_loads
-        ss = steady_state(self.panel, self.thermal)
-        return section_thermal_loads(self.panel, ss.y, ss.temperature,
-                                     self.thermal.initial_temperature).curvature
-
     def replace(self, overrides: Mapping[str, Any]) -> "InstanceParams":
         """Return a copy with ``{"section.field" | "flat_alias": value}`` applied and validated.
 

@@ -107,7 +107,7 @@ def case_archard(ctx):
 
 def case_pin_static(ctx):
     from ..engine import get_engine
-    from .ladder import cantilever_params
+    from .instances import cantilever_params
     force = 1000.0
     p = cantilever_params(**{"joint.kind": "clearance", "tip_load.force_x": force})
     eng = get_engine([p])

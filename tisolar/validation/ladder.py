@@ -14,28 +14,15 @@ from typing import Callable
 import numpy as np
 
 from ..params import InstanceParams, preset
-from ..results import write_text
+from ..files import write_text
+from ..thermal import steady_curvature
+from .contact_cases import CONTACT_CASES
+from .instances import cantilever_params, free_floating_params
 from .records import Record
 from .references import arc_tip, cantilever_frequencies, elastica_tip, thermal_column_reference
 
 __all__ = ["run_ladder", "CASES", "cantilever_params", "free_floating_params",
            "cantilever_modes"]
-
-
-def cantilever_params(**overrides) -> InstanceParams:
-    """Panel clamped to a clamped body: no hinge mechanisms, controller, drive or thermal load."""
-    base = {"body.fixed": True, "joint.kind": "fixed", "spring.enabled": False,
-            "latch.enabled": False, "controller.enabled": False, "drive.enabled": False,
-            "thermal.load": "none"}
-    return InstanceParams().replace({**base, **overrides})
-
-
-def free_floating_params(**overrides) -> InstanceParams:
-    """Free spacecraft, ideal hinge, nothing dissipative: ρ∞ = 1, no latch, spring or controller."""
-    base = {"joint.kind": "ideal", "spring.enabled": False, "latch.enabled": False,
-            "controller.enabled": False, "drive.enabled": False, "thermal.load": "none",
-            "integrator.rho_inf": 1.0}
-    return InstanceParams().replace({**base, **overrides})
 
 
 def _tip_static(p: InstanceParams, *, load_steps=1, t_eval=0.0):
@@ -114,7 +101,7 @@ def case_cantilever_freqs(ctx) -> list[Record]:
 def case_thermal_curvature_tip(ctx) -> list[Record]:
     p = cantilever_params(**{"thermal.load": "prescribed", "thermal.sunrise_time": 0.0,
                              "thermal.time_constant": 1e-3})
-    kappa = p.thermal_curvature_steady
+    kappa = steady_curvature(p)
     length = p.panel.length
     _, w, _ = _tip_static(p, t_eval=1e6, load_steps=4)
     _, w_arc = arc_tip(kappa, length)
@@ -306,7 +293,6 @@ CASES: dict[str, Callable] = {
     "thermal_steady": case_thermal_steady,
     "thermal_transient": case_thermal_transient,
 }
-from .contact_cases import CONTACT_CASES  # noqa: E402  (they use the helpers above)
 CASES.update(CONTACT_CASES)
 
 

@@ -1,0 +1,97 @@
+"""The package's import graph, read from the source with ``ast``, has no circle: every
+import counts, the ones inside functions too (a lazy import hides a circle, it does not
+remove it)."""
+import ast
+from pathlib import Path
+
+PKG = Path(__file__).parents[2] / "tisolar"
+
+
+def _module_name(path: Path) -> str:
+    rel = path.relative_to(PKG.parent).with_suffix("")
+    parts = list(rel.parts)
+    if parts[-1] == "__init__":
+        parts.pop()
+    return ".".join(parts)
+
+
+def import_graph() -> dict[str, set[str]]:
+    mods = {_module_name(p): p for p in PKG.rglob("*.py")}
+    graph = {m: set() for m in mods}
+    for mod, path in mods.items():
+        is_pkg = path.name == "__init__.py"
+        package = mod if is_pkg else mod.rsplit(".", 1)[0]
+        for node in ast.walk(ast.parse(path.read_text())):
+            targets = []
+            if isinstance(node, ast.Import):
+                targets = [a.name for a in node.names]
+            elif isinstance(node, ast.ImportFrom):
+                if node.level:
+                    base = package.split(".")
+                    base = base[: len(base) - node.level + 1]
+                    stem = ".".join(base + ([node.module] if node.module else []))
+                else:
+                    stem = node.module or ""
+                # `from . import backend` names the module backend, not the package
+                targets = ([stem] if node.module else []) + [f"{stem}.{a.name}" for a in node.names]
+            for t in targets:
+                # the longest module name that the import names (a package's __init__ otherwise)
+                while t and t not in mods:
+                    t = t.rsplit(".", 1)[0] if "." in t else ""
+                if t and t != mod:
+                    graph[mod].add(t)
+    # importing a.b runs a/__init__ first: that is an edge too, except from inside a
+    for mod in list(graph):
+        for t in list(graph[mod]):
+            parent = t.rsplit(".", 1)[0] if "." in t else ""
+            while parent and parent != "tisolar":
+                if parent in mods and not mod.startswith(parent + ".") and mod != parent:
+                    graph[mod].add(parent)
+                parent = parent.rsplit(".", 1)[0] if "." in parent else ""
+    return graph
+
+
+def find_cycles(graph: dict[str, set[str]]) -> list[list[str]]:
+    """Every elementary circle found by a depth-first search (each reported once)."""
+    cycles, seen = [], set()
+    state: dict[str, int] = {}
+    stack: list[str] = []
+
+    def visit(m):
+        state[m] = 1
+        stack.append(m)
+        for n in sorted(graph[m]):
+            if n == "tisolar":
+                continue            # the package's top re-exports; nothing inside imports it (checked below)
+            if state.get(n) == 1:
+                cyc = stack[stack.index(n):]
+                key = frozenset(cyc)
+                if key not in seen:
+                    seen.add(key)
+                    cycles.append(cyc + [n])
+            elif state.get(n) is None:
+                visit(n)
+        stack.pop()
+        state[m] = 2
+
+    for m in sorted(graph):
+        if state.get(m) is None:
+            visit(m)
+    return cycles
+
+
+def test_no_import_circles():
+    cycles = find_cycles(import_graph())
+    assert not cycles, "import circles: " + "; ".join(" → ".join(c) for c in cycles)
+
+
+def test_nothing_inside_imports_the_package_top():
+    g = import_graph()
+    offenders = sorted(m for m, deps in g.items() if "tisolar" in deps and m != "tisolar")
+    assert not offenders, f"modules importing the package top (use a leaf such as tisolar._version): {offenders}"
+
+
+def test_the_graph_sees_lazy_imports():
+    g = import_graph()
+    assert "tisolar.runner" in g["tisolar.shards"]            # imported inside run_shard
+    assert "tisolar.params.instance" in g["tisolar.params.table"]

@@ -1,0 +1,315 @@
+"""The shards of a study, shared by every executor: the plan (settings and size checked,
+rows validated in bounded memory, output folder held, shard boundaries fixed), one shard's
+run and reduction, its checkpoint files and their check on resume, progress, and the merge
+into the study's tables. :mod:`tisolar.ensemble` runs the shards in this process,
+:mod:`tisolar.scaleout` as Dask tasks; both import this module and neither imports the other.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Sequence
+
+import pandas as pd
+
+from .files import read_parquet_metadata, write_parquet
+from .params import InstanceParams
+from .params.table import MODEL_COLUMN
+from .study import EnsembleResult, EnsembleStudy, StudyError, StudyExistsError
+
+__all__ = ["Shard", "StudyPlan", "plan_study", "run_shard", "merge_shards", "ShardProgress",
+           "shard_timing_table", "study_estimate", "study_summary_columns", "check_study_settings"]
+
+
+def _chunk_paths(out: Path, k: int) -> dict[str, Path]:
+    base = out / "chunks" / f"chunk_{k:05d}"
+    return {"summary": base.with_name(base.name + "_summary.parquet"),
+            "timeseries": base.with_name(base.name + "_timeseries.parquet"),
+            "wear": base.with_name(base.name + "_wear.parquet")}
+
+
+@dataclass
+class Shard:
+    """One chunk of a study as it comes back from whoever ran it (this process or a Dask
+    worker): its tables and how long it took."""
+    index: int
+    first: int
+    count: int
+    summary: pd.DataFrame
+    timeseries: pd.DataFrame | None
+    wear: pd.DataFrame | None
+    wall_s: float = 0.0          # the whole shard, engine set-up and compilation included
+    sim_wall_s: float = 0.0      # integration only (SimulationResult.wall_time)
+    worker: str = "local"
+    from_checkpoint: bool = False
+
+
+def run_shard(study: EnsembleStudy, params: list[InstanceParams], index: int, first: int, arch: str,
+              progress: bool = False, worker: str = "local") -> Shard:
+    """Simulate one chunk and reduce it to the study's tables (instance numbers global)."""
+    from .runner import simulate
+    from .tables import instance_metrics
+    t0 = time.perf_counter()
+    res = simulate(params, t_end=study.t_end, output_dt=study.output_dt, arch=arch, progress=progress,
+                   names=[str(study.base) if not isinstance(study.base, InstanceParams) else "custom"] * len(params))
+    summ = res.summary
+    summ["instance"] += first
+    ts = res.timeseries
+    ts["instance"] += first
+    mets = instance_metrics(ts, settle_time=study.settle_time, attitude_threshold=study.attitude_threshold,
+                            settle_by=study.settle_by if study.settle_by is not None else study.t_end)
+    summ = summ.merge(mets, on="instance", how="left")
+    summ.loc[summ["status"] != "finished", "settled"] = False
+    long = pd.DataFrame(columns=["instance", "t", "variable", "value"])
+    if study.timeseries_columns:
+        every = max(1, int(round((study.timeseries_dt or study.output_dt) / study.output_dt)))
+        kept = ts[ts.groupby("instance").cumcount() % every == 0]
+        long = kept.melt(id_vars=["instance", "t"], value_vars=list(study.timeseries_columns),
+                         var_name="variable", value_name="value")
+    wear = res.wear_profiles.copy()
+    if len(wear):
+        wear["instance"] += first
+    return Shard(index, first, len(params), summ, long, wear, wall_s=time.perf_counter() - t0,
+                 sim_wall_s=res.wall_time, worker=worker)
+
+
+def study_estimate(study: EnsembleStudy):
+    """The study's estimated memory per shard, disk and wall time (:mod:`tisolar.limits`)."""
+    from .dims import OUTPUT_NAMES
+    from .limits import estimate_job
+    n = len(study.params)
+    base = study.base_params()
+    clear = float(base.joint.kind == "clearance")
+    if MODEL_COLUMN in study.params.columns:
+        from .params.presets import PRESETS
+        models = study.params[MODEL_COLUMN]
+        clear = float(models.map(lambda m: PRESETS.get(m, {}).get("joint.kind") == "clearance"
+                                 if isinstance(m, str) else base.joint.kind == "clearance").mean())
+    return estimate_job(instances=n, batch=min(study.chunk_size, max(n, 1)), t_end=study.t_end,
+                        output_dt=study.output_dt, output_count=len(OUTPUT_NAMES), clearance_fraction=clear,
+                        kept_channels=len(study.timeseries_columns or []), kept_dt=study.timeseries_dt)
+
+
+def study_summary_columns(study: EnsembleStudy) -> list[str]:
+    """The columns a study's summary will have: parameters (dotted paths and the table's own
+    column names), the run's counters and metrics and the study's instance metrics."""
+    from .runner import summary_metric_columns
+    from .tables import INSTANCE_METRIC_COLUMNS
+    return (list(study.params.columns) + list(study.base_params().flat()) + summary_metric_columns()
+            + list(INSTANCE_METRIC_COLUMNS))
+
+
+def check_study_settings(study: EnsembleStudy) -> None:
+    """Everything about a study that can be wrong before a row is looked at."""
+    import math
+    for name in ("t_end", "output_dt"):
+        v = getattr(study, name)
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or not v > 0:
+            raise StudyError(f"{name} = {v!r} is invalid: a finite number of seconds > 0 is required")
+    if isinstance(study.chunk_size, bool) or not isinstance(study.chunk_size, int) or study.chunk_size < 1:
+        raise StudyError(f"chunk_size = {study.chunk_size!r} is invalid: an integer >= 1 is required")
+    if study.timeseries_dt is not None and not (math.isfinite(study.timeseries_dt) and study.timeseries_dt > 0):
+        raise StudyError(f"outputs.timeseries_dt = {study.timeseries_dt!r} is invalid: a number > 0 is required")
+    if study.settle_by is not None and not math.isfinite(study.settle_by):
+        raise StudyError(f"settle_by = {study.settle_by!r} is invalid: a finite time [s] is required")
+    for name in ("settle_time", "attitude_threshold"):
+        v = getattr(study, name)
+        if not math.isfinite(v) or v < 0:
+            raise StudyError(f"{name} = {v!r} is invalid: a finite number >= 0 is required")
+    if study.timeseries_columns:
+        from .dims import OUTPUT_NAMES
+        bad = [c for c in study.timeseries_columns if c not in OUTPUT_NAMES]
+        if bad:
+            raise StudyError(f"outputs.timeseries: unknown channels {bad}; known: {', '.join(OUTPUT_NAMES)}")
+
+
+@dataclass
+class StudyPlan:
+    """What both executors share: the validated study, the shard boundaries, the metadata
+    and the checkpoint directory. Instances are built per shard, when the shard runs."""
+    study: EnsembleStudy
+    starts: list[int]
+    meta: dict
+    out: Path | None
+    resume: bool
+    holder: object = None        # the OutDir lock, released when the study ends
+    stream: object = None
+
+    @property
+    def fingerprint(self) -> str:
+        return self.meta["fingerprint"]
+
+    @property
+    def instance_count(self) -> int:
+        return len(self.study.params)
+
+    def shard_params(self, k: int) -> list[InstanceParams]:
+        return self.study.instances(self.starts[k], self.study.chunk_size)
+
+    def shard_count(self, k: int) -> int:
+        return min(self.study.chunk_size, self.instance_count - self.starts[k])
+
+    def _checkpoint_problem(self, k: int, paths: dict[str, Path]) -> str | None:
+        """Why the checkpoint of shard k cannot be used (None: it can)."""
+        missing = [p.name for p in paths.values() if not p.exists()]
+        if missing:
+            return f"missing {', '.join(missing)}"
+        try:
+            summ = pd.read_parquet(paths["summary"], columns=["instance"])
+        except Exception as e:          # noqa: BLE001 - any unreadable file is re-run, whatever pyarrow raises
+            return f"unreadable summary ({type(e).__name__})"
+        want = list(range(self.starts[k], self.starts[k] + self.shard_count(k)))
+        if summ["instance"].tolist() != want:
+            return f"holds instances {summ['instance'].min()}…{summ['instance'].max()} ({len(summ)} rows), " \
+                   f"the plan needs {want[0]}…{want[-1]} ({len(want)})"
+        return None
+
+    def load_checkpoint(self, k: int) -> Shard | None:
+        """The shard from its checkpoint files, if this is a resumed run and they are complete
+        and match the plan; a damaged or incomplete checkpoint is reported and re-run."""
+        if not self.resume or self.out is None:
+            return None
+        paths = _chunk_paths(self.out, k)
+        if not paths["summary"].exists():
+            return None
+        try:
+            got = read_parquet_metadata(paths["summary"])
+        except Exception:               # noqa: BLE001
+            got = {}
+        if got and got.get("fingerprint") != self.fingerprint:
+            why = []
+            for key, label in (("version", "tisolar version"), ("chunk_size", "chunk_size")):
+                if key in got and got[key] != self.meta[key]:
+                    why.append(f"{label} {got[key]!r} there, {self.meta[key]!r} now")
+            raise StudyError(f"checkpoint {paths['summary']} belongs to another study or setting "
+                             f"(fingerprint {got.get('fingerprint')} ≠ {self.fingerprint}"
+                             + (f": {'; '.join(why)}" if why else "") + "); use a fresh --out, "
+                             "or run with the settings that wrote it")
+        problem = self._checkpoint_problem(k, paths)
+        if problem is not None:
+            if self.stream is not None:
+                self.stream.write(f"[{self.study.name}] checkpoint of shard {k + 1} is incomplete ({problem}): "
+                                  "running it again\n")
+            return None
+        summ = pd.read_parquet(paths["summary"])
+        long = pd.read_parquet(paths["timeseries"])
+        wear = pd.read_parquet(paths["wear"])
+        return Shard(k, self.starts[k], len(summ), summ, long, wear, worker="checkpoint", from_checkpoint=True)
+
+    def write_checkpoint(self, shard: Shard) -> None:
+        if self.out is None or shard.from_checkpoint:
+            return
+        paths = _chunk_paths(self.out, shard.index)
+        cmeta = dict(self.meta, chunk=shard.index, first_instance=shard.first, instance_count=shard.count)
+        # every per-chunk file is written, empty or not, so that resume can tell complete from lost
+        ts = shard.timeseries if shard.timeseries is not None else pd.DataFrame(
+            columns=["instance", "t", "variable", "value"])
+        wear = shard.wear if shard.wear is not None else pd.DataFrame(columns=["instance", "angle_deg", "wear_depth"])
+        write_parquet(ts, paths["timeseries"], cmeta)
+        write_parquet(wear, paths["wear"], cmeta)
+        write_parquet(shard.summary, paths["summary"], cmeta)   # last: marks the chunk complete
+
+    def close(self) -> None:
+        if self.holder is not None:
+            self.holder.release()
+            self.holder = None
+
+
+def plan_study(study: EnsembleStudy, out_dir=None, resume: bool = False, *, limits=None,
+               force: bool = False, stream=None) -> StudyPlan:
+    """Check the settings and the size (before anything is built), validate every row in
+    bounded memory, fix the shards, take the output folder and prepare the checkpoints."""
+    from ._version import __version__
+    from .limits import check_job
+    check_study_settings(study)
+    n = len(study.params)
+    if n == 0:
+        raise StudyError("the study has no instances")
+    check_job(study_estimate(study), limits, what=f"study {study.name!r}")
+    study.validate()
+    fp = study.fingerprint()
+    meta = dict(study=study.name, fingerprint=fp, version=__version__, seed=study.seed, t_end=study.t_end,
+                base=str(study.base), overrides=study.overrides, chunk_size=study.chunk_size,
+                study_file=study.source, instance_count=n)
+    out = Path(out_dir) if out_dir is not None else None
+    holder = None
+    if out is not None:
+        from .outdir import OutDir
+        holder = OutDir(out, "study", identity=fp, force=force).acquire(name=study.name)
+        try:
+            (out / "chunks").mkdir(exist_ok=True)
+            if not resume and any((out / "chunks").glob("chunk_*_summary.parquet")):
+                raise StudyExistsError(f"{out / 'chunks'} holds checkpoints of an earlier run: pass --resume "
+                                      "to continue it, or choose another --out")
+            # the parameter table, once per study (not in every checkpoint's metadata)
+            params_file = out / "parameters.parquet"
+            if not (resume and params_file.exists()):
+                write_parquet(study.params.reset_index(drop=True), params_file, dict(meta))
+        except BaseException:
+            holder.release()
+            raise
+    return StudyPlan(study, list(range(0, n, study.chunk_size)), meta, out, resume, holder, stream)
+
+
+class ShardProgress:
+    """One line per finished shard: shards and instances done, failures, elapsed, ETA."""
+
+    def __init__(self, plan: StudyPlan, stream, enabled: bool):
+        self.plan, self.stream, self.enabled = plan, stream, enabled
+        self.t0 = time.perf_counter()
+        self.shards = self.instances = self.failed = 0
+
+    def update(self, shard: Shard) -> None:
+        self.shards += 1
+        self.instances += shard.count
+        self.failed += int((shard.summary["status"] == "failed").sum())
+        if not self.enabled:
+            return
+        n = self.plan.instance_count
+        el = time.perf_counter() - self.t0
+        eta = el / self.instances * (n - self.instances)
+        src = "checkpoint" if shard.from_checkpoint else f"{shard.wall_s:.1f} s on {shard.worker}"
+        self.stream.write(f"[{self.plan.study.name}] shard {shard.index + 1} done ({src}); "
+                          f"{self.shards}/{len(self.plan.starts)} shards, {self.instances}/{n} instances, "
+                          f"{self.failed} failed, {el:.1f} s elapsed, ETA {eta:.1f} s\n")
+        self.stream.flush()
+
+
+def shard_timing_table(shards: Sequence[Shard]) -> pd.DataFrame:
+    """Per-shard timing, to size shards: instances, where it ran, wall and integration time."""
+    rows = [dict(shard=s.index, first_instance=s.first, instances=s.count, worker=s.worker,
+                 from_checkpoint=s.from_checkpoint, wall_s=s.wall_s, sim_wall_s=s.sim_wall_s,
+                 setup_s=max(s.wall_s - s.sim_wall_s, 0.0) if not s.from_checkpoint else 0.0,
+                 failed=int((s.summary["status"] == "failed").sum()))
+            for s in sorted(shards, key=lambda s: s.index)]
+    return pd.DataFrame(rows)
+
+
+def merge_shards(plan: StudyPlan, shards: Sequence[Shard], wall_time: float) -> EnsembleResult:
+    """The study's tables from its shards, in instance order whatever order they finished in."""
+    study, meta = plan.study, dict(plan.meta)
+    shards = sorted(shards, key=lambda s: s.index)
+    got = [s.index for s in shards]
+    if got != list(range(len(plan.starts))):
+        raise RuntimeError(f"shards missing or repeated: have {got}, need 0..{len(plan.starts) - 1}")
+    summary = pd.concat([s.summary for s in shards], ignore_index=True)
+    if MODEL_COLUMN in study.params.columns:
+        summary["model"] = study.params[MODEL_COLUMN].to_numpy()
+    # the user's own columns, exactly as given (an alias such as `clearance` beside the
+    # derived `joint.clearance`, which is re-computed from the radii)
+    for col in study.params.columns:
+        if col not in summary.columns:
+            summary[col] = study.params[col].to_numpy()
+    series = [s.timeseries for s in shards if s.timeseries is not None and len(s.timeseries)]
+    wears = [s.wear for s in shards if s.wear is not None and len(s.wear)]
+    ts = pd.concat(series, ignore_index=True) if series else pd.DataFrame(
+        columns=["instance", "t", "variable", "value"])
+    wp = pd.concat(wears, ignore_index=True) if wears else pd.DataFrame(
+        columns=["instance", "angle_deg", "wear_depth"])
+    meta["wall_time"] = wall_time
+    res = EnsembleResult(summary=summary, timeseries=ts, wear_profiles=wp, metadata=meta,
+                         wall_time=wall_time, shards=shard_timing_table(shards))
+    if plan.out is not None:
+        res.files = {"parameters": plan.out / "parameters.parquet", **res.save(plan.out)}
+    return res

@@ -1,0 +1,132 @@
+"""A study as data: the base model and the parameter table in (:class:`EnsembleStudy`),
+the tables out (:class:`EnsembleResult`). How a study is cut into shards, checkpointed and
+merged is :mod:`tisolar.shards`; who runs the shards is :mod:`tisolar.ensemble` (this
+process) or :mod:`tisolar.scaleout` (Dask)."""
+from __future__ import annotations
+
+import hashlib
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Sequence
+
+import pandas as pd
+
+from .files import write_csv, write_parquet
+from .params import InstanceParams, ParamError, preset
+from .params.table import instances_from_table
+
+__all__ = ["StudyError", "StudyExistsError", "EnsembleStudy", "EnsembleResult"]
+
+
+class StudyError(ValueError):
+    """A study cannot run as asked (a setting, or a folder holding another study's checkpoints)."""
+
+
+class StudyExistsError(StudyError, FileExistsError):
+    """The output folder holds checkpoints of an earlier run and ``resume`` was not asked for."""
+
+
+@dataclass
+class EnsembleStudy:
+    """One study.
+
+    Attributes:
+        params: one row per instance; columns are parameter keys (and optionally ``model``).
+        base: preset name (or params) the rows start from; ``overrides`` apply to all rows.
+        t_end: simulated time per instance [s].
+        output_dt: output interval used for the metrics [s].
+        timeseries_columns: channels to keep as a long time-series table (None: none).
+        timeseries_dt: interval of the kept series [s] (a multiple of output_dt).
+        chunk_size: instances per parallel batch.
+        settle_time, attitude_threshold, settle_by: metric settings (tables.instance_metrics).
+        seed: the sampler's seed (recorded in the metadata).
+        name, source: study name and the text of its study file (metadata).
+        arch: Taichi arch the shards run on (``cpu``, ``cuda``…; not part of the fingerprint).
+    """
+    params: pd.DataFrame
+    base: str | InstanceParams = "III"
+    t_end: float = 10.0
+    overrides: dict = field(default_factory=dict)
+    output_dt: float = 0.05
+    timeseries_columns: Sequence[str] | None = None
+    timeseries_dt: float | None = None
+    chunk_size: int = 256
+    settle_time: float = 0.0
+    attitude_threshold: float = 1e-4
+    settle_by: float | None = None
+    seed: int | None = None
+    name: str = "study"
+    source: str = ""
+    arch: str = "cpu"
+
+    def base_params(self) -> InstanceParams:
+        base = preset(self.base) if isinstance(self.base, str) else self.base
+        return base.replace(self.overrides) if self.overrides else base
+
+    def instances(self, first: int = 0, count: int | None = None) -> list[InstanceParams]:
+        """The instances of rows ``first … first + count`` (all rows by default)."""
+        rows = self.params.iloc[first:] if count is None else self.params.iloc[first:first + count]
+        try:
+            return instances_from_table(rows, base=self.base_params())
+        except ParamError as e:
+            if first:
+                # instances_from_table counts rows from 0 within the slice
+                raise ParamError(str(e).replace("row ", f"row (from {first}) ", 1)) from None
+            raise
+
+    def validate(self, block: int = 4096) -> None:
+        """Check every row, ``block`` rows at a time, without keeping the instances (so a study
+        of a million rows is checked in bounded memory); a study validated before is not
+        checked again while its fingerprint is unchanged."""
+        fp = self.fingerprint()
+        if getattr(self, "_validated", None) == fp:
+            return
+        self.base_params()
+        for first in range(0, len(self.params), block):
+            self.instances(first, block)
+        object.__setattr__(self, "_validated", fp)
+
+    def fingerprint(self) -> str:
+        """Hash of everything that determines the shards and the results: the table, the
+        base and overrides, times, outputs and metric settings, the chunking and the package
+        version (not the arch, nor the scheduler: they do not change a result)."""
+        from ._version import __version__
+        table = hashlib.sha256()
+        table.update(json.dumps([list(map(str, self.params.columns)), [str(t) for t in self.params.dtypes]])
+                     .encode())
+        table.update(pd.util.hash_pandas_object(self.params, index=False).to_numpy().tobytes())
+        blob = json.dumps(dict(params=table.hexdigest(), base=str(self.base),
+                               t_end=self.t_end, overrides=self.overrides, output_dt=self.output_dt,
+                               ts=list(self.timeseries_columns or []), ts_dt=self.timeseries_dt,
+                               settle=[self.settle_time, self.attitude_threshold, self.settle_by],
+                               chunk_size=self.chunk_size, version=__version__),
+                          sort_keys=True, default=str)
+        return hashlib.sha256(blob.encode()).hexdigest()[:16]
+
+
+@dataclass
+class EnsembleResult:
+    """``summary`` (parameters, status, counters, metrics per instance), ``timeseries``
+    (long: instance, t, variable, value) and ``wear_profiles`` (instance, angle_deg, wear_depth)."""
+    summary: pd.DataFrame
+    timeseries: pd.DataFrame
+    wear_profiles: pd.DataFrame
+    metadata: dict
+    wall_time: float = 0.0
+    shards: pd.DataFrame = field(default_factory=pd.DataFrame)
+    files: dict = field(default_factory=dict)
+    """What :meth:`save` wrote (name → path), when the study had an ``out_dir``."""
+
+    def save(self, out_dir) -> dict[str, Path]:
+        out = Path(out_dir)
+        files = {"summary": write_parquet(self.summary, out / "summary.parquet", self.metadata)}
+        if len(self.timeseries):
+            files["timeseries"] = write_parquet(self.timeseries, out / "timeseries.parquet", self.metadata)
+        if len(self.wear_profiles):
+            files["wear_profiles"] = write_parquet(self.wear_profiles, out / "wear_profiles.parquet",
+                                                   self.metadata)
+        if len(self.shards):
+            write_csv(self.shards, out / "shards.csv")
+            files["shards"] = out / "shards.csv"
+        return files
