@@ -32,8 +32,9 @@ from .kernels.thermal import STEFAN_BOLTZMANN, solar_flux, thomas_solve_inplace
 from .kernels.wear import archard_increment
 from .kernels.mechanisms import (bistop_torque, deploy_angle, drive_force, rigid_maneuver,
                                  spring_torque)
-from .model import JointKind, Model, ThermalMode
-from .state import FailReason, State, Status
+from .enums import FailReason, JointKind, LinearSolver, PenumbraShape, ReferenceKind, Status, ThermalMode
+from .model import Model
+from .state import State
 from .workspace import Workspace
 
 __all__ = ["GeneralizedAlpha", "MODE_STEP", "MODE_INIT"]
@@ -74,14 +75,14 @@ class GeneralizedAlpha:
         p = self.model.par[i]
         nf = self.model.dims.thermal_face_elements
         nc = self.model.dims.thermal_core_elements
-        h = p.face_h / nf
+        h = p.panel_face_thickness / nf
         rhoc = p.face_rhoc
-        k = p.face_k
+        k = p.panel_face_conductivity
         eab = p.face_eab
         if j >= nf and j < nf + nc:
-            h = p.core_h / nc
+            h = p.panel_core_thickness / nc
             rhoc = p.core_rhoc
-            k = p.core_k
+            k = p.panel_core_conductivity
             eab = p.core_eab
         return h, rhoc, k, eab
 
@@ -97,18 +98,18 @@ class GeneralizedAlpha:
         for e in range(self.n_elem):
             eps_t = 0.0
             kap_t = 0.0
-            if p.thermal_mode == ThermalMode.PRESCRIBED and t > p.sunrise_time:
-                f = 1.0 - ti.exp(-(t - p.sunrise_time) / p.thermal_tau)
-                eps_t = p.eps_t_ss * f
+            if p.thermal_load == ThermalMode.PRESCRIBED and t > p.thermal_sunrise_time:
+                f = 1.0 - ti.exp(-(t - p.thermal_sunrise_time) / p.thermal_time_constant)
+                eps_t = p.thermal_axial_strain_steady * f
                 kap_t = p.kappa_ss * f
-            elif p.thermal_mode == ThermalMode.FEM:
+            elif p.thermal_load == ThermalMode.FEM:
                 n_t = 0.0
                 m_t = 0.0
-                y = -0.5 * (2.0 * p.face_h + p.core_h)
+                y = -0.5 * (2.0 * p.panel_face_thickness + p.panel_core_thickness)
                 for j in range(self.n_tn - 1):
                     h, _, _, eab = self.column_element(i, j)
-                    ta = self.temp[i, e, j] - p.t_ref
-                    tb = self.temp[i, e, j + 1] - p.t_ref
+                    ta = self.temp[i, e, j] - p.thermal_initial_temperature
+                    tb = self.temp[i, e, j + 1] - p.thermal_initial_temperature
                     n_t += eab * h * 0.5 * (ta + tb)
                     m_t += eab * h * (ta * (2.0 * y + (y + h)) + tb * (y + 2.0 * (y + h))) / 6.0
                     y += h
@@ -122,7 +123,7 @@ class GeneralizedAlpha:
         """θ-method residual and Jacobian of column e at iterate tri_x into tri_a/b/c/d (rhs = −R)."""
         p = self.model.par[i]
         nt = self.n_tn
-        th = p.theta_th
+        th = p.thermal_theta
         sig = STEFAN_BOLTZMANN
         for k in range(nt):
             self.tri_a[i, k] = 0.0
@@ -148,11 +149,11 @@ class GeneralizedAlpha:
         ob = self.temp0[i, e, 0]
         xt = self.tri_x[i, nt - 1]
         ot = self.temp0[i, e, nt - 1]
-        self.tri_d[i, 0] -= th * p.emis_low * sig * xb ** 4 + (1.0 - th) * p.emis_low * sig * ob ** 4
-        self.tri_b[i, 0] += th * 4.0 * p.emis_low * sig * xb ** 3
-        self.tri_d[i, nt - 1] -= th * (p.emis_up * sig * xt ** 4 - q_abs1) \
-            + (1.0 - th) * (p.emis_up * sig * ot ** 4 - q_abs0)
-        self.tri_b[i, nt - 1] += th * 4.0 * p.emis_up * sig * xt ** 3
+        self.tri_d[i, 0] -= th * p.panel_emissivity_low * sig * xb ** 4 + (1.0 - th) * p.panel_emissivity_low * sig * ob ** 4
+        self.tri_b[i, 0] += th * 4.0 * p.panel_emissivity_low * sig * xb ** 3
+        self.tri_d[i, nt - 1] -= th * (p.panel_emissivity_up * sig * xt ** 4 - q_abs1) \
+            + (1.0 - th) * (p.panel_emissivity_up * sig * ot ** 4 - q_abs0)
+        self.tri_b[i, nt - 1] += th * 4.0 * p.panel_emissivity_up * sig * xt ** 3
 
     @ti.func
     def advance_columns(self, i, t0, dt):
@@ -164,8 +165,8 @@ class GeneralizedAlpha:
         """
         p = self.model.par[i]
         nt = self.n_tn
-        s0 = solar_flux(t0, p.solar_flux, p.sunrise_time, p.penumbra, p.penumbra_smooth)
-        s1 = solar_flux(t0 + dt, p.solar_flux, p.sunrise_time, p.penumbra, p.penumbra_smooth)
+        s0 = solar_flux(t0, p.thermal_solar_flux, p.thermal_sunrise_time, p.thermal_penumbra_duration, p.thermal_penumbra_shape == PenumbraShape.SMOOTH)
+        s1 = solar_flux(t0 + dt, p.thermal_solar_flux, p.thermal_sunrise_time, p.thermal_penumbra_duration, p.thermal_penumbra_shape == PenumbraShape.SMOOTH)
         n1 = hermite_d1(0.5, p.elem_length)
         for e in range(self.n_elem):
             base = 3 + 4 * e
@@ -178,7 +179,7 @@ class GeneralizedAlpha:
                 self.tri_x[i, k] = self.temp0[i, e, k]
             it = 0
             while it < 20:
-                self.column_residual(i, e, dt, p.absorptivity * s0 * cosv, p.absorptivity * s1 * cosv)
+                self.column_residual(i, e, dt, p.panel_absorptivity * s0 * cosv, p.panel_absorptivity * s1 * cosv)
                 thomas_solve_inplace(self.tri_a, self.tri_b, self.tri_c, self.tri_d, i, nt)
                 dmax = 0.0
                 for k in range(nt):
@@ -196,8 +197,8 @@ class GeneralizedAlpha:
         p = self.model.par[i]
         yr = 0.0
         vr = 0.0
-        if p.ctrl_maneuver == 1 and p.drive_on == 1:
-            yr, vr = rigid_maneuver(t, p.drive_f, p.drive_ramp, p.drive_hold_end, p.total_mass)
+        if p.controller_reference == ReferenceKind.MANEUVER and p.drive_enabled == 1:
+            yr, vr = rigid_maneuver(t, p.drive_force_amplitude, p.drive_ramp_time, p.drive_hold_end, p.total_mass)
         return ti.Vector([0.0, yr, 0.0]), ti.Vector([0.0, vr, 0.0])
 
     # ---------------------------------------------------------- clearance joint
@@ -220,7 +221,7 @@ class GeneralizedAlpha:
         sn = ti.sin(self.q[i, 2])
         dx = self.q[i, k] - self.q[i, 0]
         dy = self.q[i, k + 1] - self.q[i, 1]
-        return ti.Vector([c * dx + sn * dy - p.hinge_x, -sn * dx + c * dy - p.hinge_y])
+        return ti.Vector([c * dx + sn * dy - p.body_hinge_x, -sn * dx + c * dy - p.body_hinge_y])
 
     @ti.func
     def joint_force(self, i, x, xd):
@@ -231,13 +232,13 @@ class GeneralizedAlpha:
         onset step uses the factor 1 + 3(1 − c_e²)/4), floored at ``min_impact_velocity``.
         """
         p = self.model.par[i]
-        _, dist, _, dd, _ = contact_kinematics(x, xd, p.hinge_x, p.hinge_y, p.sleeve_r, p.pin_r)
+        _, dist, _, dd, _ = contact_kinematics(x, xd, p.body_hinge_x, p.body_hinge_y, p.joint_sleeve_radius, p.joint_pin_radius)
         v0 = self.contact_vel0[i]
         if self.contact_on[i] == 0:
-            v0 = ti.max(dd, p.v_impact_min)
+            v0 = ti.max(dd, p.joint_min_impact_velocity)
         qf, fn, ft, delta, vt = contact_force_local(
-            x, xd, p.hinge_x, p.hinge_y, p.sleeve_r, p.pin_r, p.clearance, p.contact_k,
-            p.contact_n, p.restitution, v0, p.friction_cf, p.friction_v0, p.friction_v1)
+            x, xd, p.body_hinge_x, p.body_hinge_y, p.joint_sleeve_radius, p.joint_pin_radius, p.joint_clearance, p.contact_k,
+            p.joint_contact_exponent, p.joint_restitution, v0, p.joint_friction_coefficient, p.joint_friction_v0, p.joint_friction_v1)
         return qf, fn, ft, delta, vt, dd
 
     @ti.func
@@ -287,8 +288,8 @@ class GeneralizedAlpha:
         w = vf[i, 2]
         c = ti.cos(th)
         sn = ti.sin(th)
-        rhx = c * p.hinge_x - sn * p.hinge_y
-        rhy = sn * p.hinge_x + c * p.hinge_y
+        rhx = c * p.body_hinge_x - sn * p.body_hinge_y
+        rhy = sn * p.body_hinge_x + c * p.body_hinge_y
         ax = af[i, 3] - af[i, 0] + rhy * af[i, 2] + rhx * w * w
         ay = af[i, 4] - af[i, 1] - rhx * af[i, 2] + rhy * w * w
         return ti.Vector([ax, ay])
@@ -302,15 +303,15 @@ class GeneralizedAlpha:
         if delta > 0.0:
             if self.contact_on[i] == 0:
                 self.contact_on[i] = 1
-                self.contact_vel0[i] = ti.max(dd, p.v_impact_min)
+                self.contact_vel0[i] = ti.max(dd, p.joint_min_impact_velocity)
                 self.impact_count[i] += 1
             slip = ti.abs(vt) * h
             self.slip_total[i] += slip
             if fn > 0.0 and slip > 0.0:
                 off = self.hinge_offset_body(i, 3)          # pin centre, sleeve frame
                 ang = ti.atan2(off[1], off[0])
-                archard_increment(self.wear, i, self.n_bins, ang, fn, slip, p.wear_k, p.sleeve_r,
-                                  p.pin_r, p.hinge_length, p.e_star)
+                archard_increment(self.wear, i, self.n_bins, ang, fn, slip, p.wear_k, p.joint_sleeve_radius,
+                                  p.joint_pin_radius, p.wear_hinge_length, p.e_star)
         else:
             self.contact_on[i] = 0
 
@@ -355,7 +356,7 @@ class GeneralizedAlpha:
         for r in range(self.ns):
             self.rhs[i, r] = 0.0
         if with_matrix == 1:
-            self.zero_matrix(i, p.dense_solver)
+            self.zero_matrix(i, p.integrator_linear_solver == LinearSolver.DENSE)
             self.jac_h[i] = 0.0     # mat[i] no longer holds a factorisation
         # body inertia, diag(m, m, J)
         for j in ti.static(range(3)):
@@ -403,12 +404,12 @@ class GeneralizedAlpha:
             t_phi = 0.0
             t_phid = 0.0
             if p.spring_on == 1:
-                ts, dts = spring_torque(phi, p.spring_k, p.spring_preload)
+                ts, dts = spring_torque(phi, p.spring_stiffness, p.spring_preload_angle)
                 torque += ts
                 t_phi += dts
             if p.latch_on == 1:
-                tl, dl, dld = bistop_torque(phi, phid, p.latch_x1, p.latch_x2, p.latch_k,
-                                            p.latch_e, p.latch_c, p.latch_d)
+                tl, dl, dld = bistop_torque(phi, phid, p.latch_angle_lower, p.latch_angle_upper, p.latch_stiffness,
+                                            p.latch_exponent, p.latch_damping, p.latch_damping_depth)
                 torque += tl
                 t_phi += dl
                 t_phid += dld
@@ -420,26 +421,26 @@ class GeneralizedAlpha:
                                                          + t_phid * g[a] * hv[b]) \
                                                   - cc * t_phid * g[a] * g[b]
         # PD controller, eq (5), and driving force, eq (62), on the body
-        if p.ctrl_on == 1:
+        if p.controller_enabled == 1:
             ref, ref_v = self.body_reference(i, t)
             for j in ti.static(range(3)):
-                on = p.ctrl_x if j == 0 else (p.ctrl_y if j == 1 else p.ctrl_theta)
+                on = p.controller_control_x if j == 0 else (p.controller_control_y if j == 1 else p.controller_control_theta)
                 if on == 1:
-                    fj = p.kp * (ref[j] - self.q[i, j]) + p.kd * (ref_v[j] - self.v[i, j])
+                    fj = p.controller_kp * (ref[j] - self.q[i, j]) + p.controller_kd * (ref_v[j] - self.v[i, j])
                     self.rhs[i, j] -= s * fj
                     if with_matrix == 1:
-                        self.mat[i, j, j] += ck * p.kp + cc * p.kd
-        if p.drive_on == 1:
-            self.rhs[i, 1] -= s * drive_force(t, p.drive_f, p.drive_ramp, p.drive_hold_end)
+                        self.mat[i, j, j] += ck * p.controller_kp + cc * p.controller_kd
+        if p.drive_enabled == 1:
+            self.rhs[i, 1] -= s * drive_force(t, p.drive_force_amplitude, p.drive_ramp_time, p.drive_hold_end)
         tip = 3 + 4 * self.n_elem
-        self.rhs[i, tip] -= s * load_factor * p.tip_fx
-        self.rhs[i, tip + 1] -= s * load_factor * p.tip_fy
+        self.rhs[i, tip] -= s * load_factor * p.tip_load_force_x
+        self.rhs[i, tip + 1] -= s * load_factor * p.tip_load_force_y
         # joint constraints (rows nq, nq+1: revolute; nq+2: root slope for a fixed joint)
         th = self.q[i, 2]
         c = ti.cos(th)
         sn = ti.sin(th)
-        hx = p.hinge_x
-        hy = p.hinge_y
+        hx = p.body_hinge_x
+        hy = p.body_hinge_y
         rhx = c * hx - sn * hy   # R(θ) h
         rhy = sn * hx + c * hy
         phi0 = self.q[i, 3] - self.q[i, 0] - rhx
@@ -540,27 +541,27 @@ class GeneralizedAlpha:
                 self.acc[i, j] = 0.0
             for k in ti.static(range(3)):
                 self.lam[i, k] = 0.0
-            w = p.body_omega0
-            self.v[i, 0] = p.body_vx0
-            self.v[i, 1] = p.body_vy0
+            w = p.body_angular_velocity
+            self.v[i, 0] = p.body_velocity_x
+            self.v[i, 1] = p.body_velocity_y
             self.v[i, 2] = w
             for k in range(self.n_elem + 1):
                 b = 3 + 4 * k
-                x = p.hinge_x + k * p.elem_length
-                y = p.hinge_y
+                x = p.body_hinge_x + k * p.elem_length
+                y = p.body_hinge_y
                 self.q[i, b] = x
                 self.q[i, b + 1] = y
                 self.q[i, b + 2] = 1.0
                 self.q[i, b + 3] = 0.0
-                self.v[i, b] = p.body_vx0 - w * y     # rigid motion: v_b + ω × r
-                self.v[i, b + 1] = p.body_vy0 + w * x
+                self.v[i, b] = p.body_velocity_x - w * y     # rigid motion: v_b + ω × r
+                self.v[i, b + 1] = p.body_velocity_y + w * x
                 self.v[i, b + 2] = 0.0                 # ω × (1, 0)
                 self.v[i, b + 3] = w
             if p.body_fixed == 1:
                 for j in ti.static(range(3)):
                     self.v[i, j] = 0.0
             self.t[i] = 0.0
-            self.dt[i] = p.dt_max
+            self.dt[i] = p.integrator_dt
             self.status[i] = Status.RUNNING
             self.reason[i] = FailReason.NONE
             self.fail_time[i] = 0.0
@@ -574,7 +575,7 @@ class GeneralizedAlpha:
                 self.metric_max[i, m] = 0.0
             for e in range(self.n_elem):
                 for k in range(self.n_tn):
-                    self.temp[i, e, k] = p.t_ref
+                    self.temp[i, e, k] = p.thermal_initial_temperature
             for k in range(self.n_bins):
                 self.wear[i, k] = 0.0
             self.contact_on[i] = 0
@@ -604,7 +605,7 @@ class GeneralizedAlpha:
         """Dense LU: solves mat[i] x = rhs[i] (x → rhs[i]) as it factorises; structured:
         factorises mat[i] in place for :meth:`resolve`. Returns 1 if singular."""
         bad = 0
-        if self.model.par[i].dense_solver == 1:
+        if self.model.par[i].integrator_linear_solver == LinearSolver.DENSE:
             bad = lu_solve_inplace(self.mat, self.rhs, i, self.ns)
         else:
             bad = bordered_tridiagonal_factor(self.mat, self.pivots, i, self.n_elem, self.nq)
@@ -615,7 +616,7 @@ class GeneralizedAlpha:
         """mat[i] x = rhs[i], x → rhs[i], by the instance's linear solver; 1 if singular.
         The structured solver leaves its factors in mat[i] (see newton_step)."""
         bad = self.factor_iteration_matrix(i)
-        if bad == 0 and self.model.par[i].dense_solver == 0:
+        if bad == 0 and self.model.par[i].integrator_linear_solver == LinearSolver.STRUCTURED:
             bordered_tridiagonal_resolve(self.mat, self.rhs, self.pivots, i, self.n_elem, self.nq)
         return bad
 
@@ -628,7 +629,7 @@ class GeneralizedAlpha:
         ga = p.gamma
         be = p.beta
         t1 = t0 + h
-        if p.thermal_mode == ThermalMode.FEM:
+        if p.thermal_load == ThermalMode.FEM:
             self.advance_columns(i, t0, h)
         self.refresh_element_loads(i, t1)
         for j in range(self.nq):
@@ -650,26 +651,26 @@ class GeneralizedAlpha:
         # step size changed, at the first sign of slow contraction, or always with
         # jacobian_reuse off or the dense solver. The converged state meets the same Newton
         # tolerance; only the iterates and their count change.
-        can_reuse = p.jacobian_reuse == 1 and p.dense_solver == 0
+        can_reuse = p.integrator_jacobian_reuse == 1 and p.integrator_linear_solver == LinearSolver.STRUCTURED
         reuse = 0
         if can_reuse and self.jac_h[i] == h:
             reuse = 1
         d_prev = 0.0
-        while it < p.newton_max_iter and ok == 0:
+        while it < p.integrator_newton_max_iter and ok == 0:
             bad = 0
             # one call site with a runtime flag: Taichi inlines every call of assemble
             self.assemble(i, t1, cm, h * ga, s, s, 1.0, MODE_STEP, 1 - reuse)
             if reuse == 0:
                 bad = self.factor_iteration_matrix(i)
-                if bad == 0 and p.dense_solver == 0:
+                if bad == 0 and p.integrator_linear_solver == LinearSolver.STRUCTURED:
                     self.jac_h[i] = h
                 self.jac_count[i] += 1
-            if bad == 0 and p.dense_solver == 0:
+            if bad == 0 and p.integrator_linear_solver == LinearSolver.STRUCTURED:
                 bordered_tridiagonal_resolve(self.mat, self.rhs, self.pivots, i, self.n_elem, self.nq)
             it += 1
             if bad != 0:
                 reason = FailReason.SINGULAR_MATRIX
-                it = p.newton_max_iter
+                it = p.integrator_newton_max_iter
             else:
                 dmax = 0.0
                 qmax = 1.0
@@ -685,8 +686,8 @@ class GeneralizedAlpha:
                     self.lam[i, k] += self.rhs[i, self.nq + k] / s
                 if dmax != dmax:
                     reason = FailReason.NON_FINITE_STATE
-                    it = p.newton_max_iter
-                elif dmax <= p.newton_tol * qmax:
+                    it = p.integrator_newton_max_iter
+                elif dmax <= p.integrator_newton_tol * qmax:
                     ok = 1
                 elif reuse == 1 and d_prev > 0.0 and dmax > _REUSE_CONTRACTION * d_prev:
                     reuse = 0       # stale matrix converging too slowly: rebuild it
@@ -704,7 +705,7 @@ class GeneralizedAlpha:
             self.agen0[i, j] = self.agen[i, j]
         for k in ti.static(range(3)):
             self.lam0[i, k] = self.lam[i, k]
-        if self.model.par[i].thermal_mode == ThermalMode.FEM:
+        if self.model.par[i].thermal_load == ThermalMode.FEM:
             self.save_temperatures(i)
 
     @ti.func
@@ -723,7 +724,7 @@ class GeneralizedAlpha:
             self.agen[i, j] = self.agen0[i, j]
         for k in ti.static(range(3)):
             self.lam[i, k] = self.lam0[i, k]
-        if self.model.par[i].thermal_mode == ThermalMode.FEM:
+        if self.model.par[i].thermal_load == ThermalMode.FEM:
             for e in range(self.n_elem):
                 for k in range(self.n_tn):
                     self.temp[i, e, k] = self.temp0[i, e, k]
@@ -767,11 +768,11 @@ class GeneralizedAlpha:
             ok, reason, it = self.newton_step(i, t, h)
             iters += it
             grow = 2.0
-            if ok == 1 and p.adaptive == 1:
+            if ok == 1 and p.integrator_adaptive == 1:
                 # Zienkiewicz–Xie local error of the pin–sleeve motion: h²|β − 1/6| |Δd̈|
                 a1 = self.pin_relative_accel(self.q, self.v, self.acc, i, p)
                 a0 = self.pin_relative_accel(self.q0, self.v0, self.acc0, i, p)
-                err = h * h * ti.abs(p.beta - 1.0 / 6.0) * (a1 - a0).norm() / p.error_tol
+                err = h * h * ti.abs(p.beta - 1.0 / 6.0) * (a1 - a0).norm() / p.integrator_error_tol
                 grow = ti.min(2.0, 0.9 * ti.max(err, 1e-12) ** (-1.0 / 3.0))
                 if err > 1.0:
                     ok = 0
@@ -780,11 +781,11 @@ class GeneralizedAlpha:
                 t = t_target if landing == 1 else t + h
                 steps += 1
                 streak += 1
-                if p.adaptive == 1:
+                if p.integrator_adaptive == 1:
                     if landing == 0 or grow < 1.0:
-                        dt = ti.min(p.dt_max, ti.max(h * grow, p.dt_min))
-                elif streak >= _GROW_AFTER and dt < p.dt_max:
-                    dt = ti.min(2.0 * dt, p.dt_max)
+                        dt = ti.min(p.integrator_dt, ti.max(h * grow, p.integrator_dt_min))
+                elif streak >= _GROW_AFTER and dt < p.integrator_dt:
+                    dt = ti.min(2.0 * dt, p.integrator_dt)
                     streak = 0
                 if p.joint_kind == JointKind.CLEARANCE:
                     self.joint_after_step(i, h)
@@ -799,7 +800,7 @@ class GeneralizedAlpha:
                     dt = h * ti.max(0.2, grow)
                 else:
                     dt = 0.5 * ti.min(dt, h)
-                if dt < p.dt_min:
+                if dt < p.integrator_dt_min:
                     status = Status.FAILED
                     self.reason[i] = reason
                     self.fail_time[i] = t
@@ -882,19 +883,19 @@ class GeneralizedAlpha:
         ts = 0.0
         tl = 0.0
         if p.spring_on == 1:
-            ts, _ = spring_torque(phi, p.spring_k, p.spring_preload)
+            ts, _ = spring_torque(phi, p.spring_stiffness, p.spring_preload_angle)
         if p.latch_on == 1:
-            tl, _, _ = bistop_torque(phi, phid, p.latch_x1, p.latch_x2, p.latch_k, p.latch_e,
-                                     p.latch_c, p.latch_d)
+            tl, _, _ = bistop_torque(phi, phid, p.latch_angle_lower, p.latch_angle_upper, p.latch_stiffness, p.latch_exponent,
+                                     p.latch_damping, p.latch_damping_depth)
         fc = ti.Vector([0.0, 0.0, 0.0])
-        if p.ctrl_on == 1:
+        if p.controller_enabled == 1:
             for j in ti.static(range(3)):
-                on = p.ctrl_x if j == 0 else (p.ctrl_y if j == 1 else p.ctrl_theta)
+                on = p.controller_control_x if j == 0 else (p.controller_control_y if j == 1 else p.controller_control_theta)
                 if on == 1:
-                    fc[j] = p.kp * (ref[j] - self.q[i, j]) + p.kd * (ref_v[j] - self.v[i, j])
+                    fc[j] = p.controller_kp * (ref[j] - self.q[i, j]) + p.controller_kd * (ref_v[j] - self.v[i, j])
         fd = 0.0
-        if p.drive_on == 1:
-            fd = drive_force(t, p.drive_f, p.drive_ramp, p.drive_hold_end)
+        if p.drive_enabled == 1:
+            fd = drive_force(t, p.drive_force_amplitude, p.drive_ramp_time, p.drive_hold_end)
         tip = 3 + 4 * self.n_elem
         th = self.q[i, 2]
         tip_rel = self.hinge_offset_body(i, tip)
@@ -928,7 +929,7 @@ class GeneralizedAlpha:
         """The :data:`tisolar.dims.METRIC_NAMES` quantities (before |·|) at time t."""
         o = self.instance_outputs(i, t)
         late = 0.0
-        if t >= self.model.par[i].late_start:
+        if t >= self.model.par[i].metrics_late_window_start:
             late = 1.0
         dphi = o[5] - 0.5 * 3.141592653589793
         return ti.Vector([o[1], o[4], o[3], dphi, o[6], o[7], o[14], o[19], o[23],

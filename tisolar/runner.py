@@ -101,7 +101,7 @@ def simulate(params: "InstanceParams | Sequence[InstanceParams] | pd.DataFrame",
             the memory limit is refused before anything is allocated.
     """
     from .engine import get_engine
-    from .state import FailReason, Status
+    from .enums import FailReason, Status
     from .limits import check_job, estimate_job
     if isinstance(params, InstanceParams):
         params = [params]

@@ -1,28 +1,12 @@
 """State: what evolves per instance, in Taichi fields, with snapshot/restore."""
 from __future__ import annotations
 
-from enum import IntEnum
-
 import numpy as np
 import taichi as ti
 
 from .dims import Dims
 
-__all__ = ["Status", "FailReason", "State"]
-
-
-class Status(IntEnum):
-    RUNNING = 0
-    FINISHED = 1
-    FAILED = 2
-
-
-class FailReason(IntEnum):
-    NONE = 0
-    NEWTON_DIVERGED = 1   # no convergence even at dt_min
-    SINGULAR_MATRIX = 2   # zero / non-finite pivot even at dt_min
-    NON_FINITE_STATE = 3  # NaN or Inf in the state after a step
-    STEP_TOO_SMALL = 4    # the error control asked for a step below dt_min
+__all__ = ["State"]
 
 
 @ti.data_oriented

@@ -92,3 +92,23 @@ def test_steady_thermal_balance_closes():
     dt_faces = ss.temperature[-1] + ss.temperature[-2] - ss.temperature[0] - ss.temperature[1]
     approx = 2.32e-5 * 0.5 * dt_faces / (0.0254 + 2.54e-4)
     assert -loads.curvature == pytest.approx(approx, rel=5e-3)
+
+
+def test_kernel_parameters_are_declared_once():
+    """Every kernel member is a section field's path or a named derivation, with its type
+    from the field; each choice maps onto its enum by name, in the declared order."""
+    import dataclasses
+
+    from tisolar.kernel_params import DERIVED, ENUMS, PLAIN_PATHS, kernel_name, kernel_row, member_types
+    from tisolar.params.sections import SECTION_TYPES
+    types = member_types()
+    assert list(types) == [kernel_name(p) for p in PLAIN_PATHS] + list(DERIVED)
+    for path, enum in ENUMS.items():
+        sec, name = path.split(".")
+        f = {f.name: f for f in dataclasses.fields(SECTION_TYPES[sec])}[name]
+        assert tuple(m.name.lower() for m in enum) == f.metadata["choices"], path
+    p = preset("CJ-T-M", {"joint.friction_coefficient": 0.123, "controller.reference": "hold"})
+    row = kernel_row(p)
+    assert row["joint_friction_coefficient"] == 0.123 and row["joint_kind"] == 2 and row["controller_reference"] == 1
+    assert row["joint_clearance"] == p.joint.clearance and row["ea"] == p.section.ea
+    assert all(isinstance(row[k], int) for k, integer in types.items() if integer)
