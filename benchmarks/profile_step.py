@@ -33,7 +33,7 @@ def main(argv=None):
     params = [preset(args.model, {"thermal.sunrise_time": 0.03 * (k % 10),
                                   "spring.preload_angle": (0.7 + 0.1 * (k % 7) / 7) * math.pi}) for k in range(n)]
     eng = get_engine(params)
-    ig = eng.integrator
+    ig, st, ws = eng.integrator, eng.state, eng.workspace
     ig.initialize()
     ig.advance(0.3)                       # a state in the middle of the sunrise and the drive
     h, t = 1e-3, 0.3
@@ -43,28 +43,28 @@ def main(argv=None):
     @ti.kernel
     def assemble(with_matrix: ti.i32):
         for i in range(n):
-            ig.assemble(i, t, 1.0, h * 0.5, s, s, 1.0, MODE_STEP, with_matrix)
+            ig.assembly.assemble(i, t, 1.0, h * 0.5, s, s, 1.0, MODE_STEP, with_matrix)
 
     @ti.kernel
     def factor():
         for i in range(n):
-            bordered_tridiagonal_factor(ig.mat, ig.pivots, i, ig.n_elem, ig.nq)
+            bordered_tridiagonal_factor(st.mat, st.pivots, i, ig.n_elem, ig.nq)
 
     @ti.kernel
     def resolve():
         for i in range(n):
-            bordered_tridiagonal_resolve(ig.mat, ig.rhs, ig.pivots, i, ig.n_elem, ig.nq)
+            bordered_tridiagonal_resolve(st.mat, ws.rhs, st.pivots, i, ig.n_elem, ig.nq)
 
     @ti.kernel
     def dense_lu():
         for i in range(n):
-            lu_solve_inplace(ig.mat, ig.rhs, i, ig.ns)
+            lu_solve_inplace(st.mat, ws.rhs, i, ig.ns)
 
     @ti.kernel
     def thermal():
         for i in range(n):
-            ig.save_temperatures(i)
-            ig.advance_columns(i, t, h)
+            ig.thermal.save_start(i)
+            ig.thermal.advance(i, t, h)
 
     def timed(fn, *a, before=None):
         if before:
@@ -86,11 +86,10 @@ def main(argv=None):
             ("residual-only assembly", timed(assemble, 0)),
             ("structured factorisation", timed(factor, before=lambda: assemble(1))),
             ("re-solve with stored factors", timed(resolve, before=lambda: (assemble(1), factor(), assemble(0)))),
-            ("dense LU (reference path)", timed(dense_lu, before=lambda: ig.assemble_all(t, 1.0, h * 0.5, s, s))),
+            ("dense LU (reference path)", timed(dense_lu, before=lambda: eng.statics.assemble_all(t, 1.0, h * 0.5, s, s))),
             ("thermal FEM step (8 columns)", timed(thermal) if p0.thermal.load == "fem" else 0.0)]
     ig.initialize()
     ig.advance(0.3)
-    st = eng.state
     s0 = st.step_count.to_numpy()[:n].sum()
     t0 = time.perf_counter()
     ig.advance(0.5)

@@ -3,7 +3,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-__all__ = ["Dims", "OUTPUT_NAMES", "METRIC_NAMES"]
+__all__ = ["Dims", "OUTPUT_NAMES", "OUTPUT_INDEX", "METRIC_NAMES", "BODY_COORDS", "NODE_COORDS"]
+
+BODY_COORDS = 3
+"""Coordinates of the rigid body (x, y, θ), first in q."""
+NODE_COORDS = 4
+"""Coordinates of an ANCF node (x, y, x′, y′); node k starts at BODY_COORDS + NODE_COORDS·k."""
 
 OUTPUT_NAMES = (
     "t", "body_x", "body_y", "body_theta", "body_y_rel", "deploy_angle", "spring_torque",
@@ -24,6 +29,9 @@ NaN otherwise). Clearance joint [N, m]: normal and friction force, the pin centr
 to the sleeve centre in the body frame (Figs 17–18), and the deepest wear of the profile
 (NaN for fixed and ideal joints; `tisolar.runner.CLEARANCE_CHANNELS`).
 """
+
+OUTPUT_INDEX = {name: k for k, name in enumerate(OUTPUT_NAMES)}
+"""Channel name → its index in the recorder buffer."""
 
 METRIC_NAMES = ("body_x", "body_y_rel", "body_theta", "deploy_angle_dev", "spring_torque",
                 "latch_torque", "tip_y_rel", "dT_root", "contact_force",
@@ -58,7 +66,7 @@ class Dims:
 
     @property
     def q_count(self) -> int:
-        return 3 + 4 * self.node_count
+        return self.node_base(self.node_count)
 
     @property
     def constraint_count(self) -> int:
@@ -77,5 +85,11 @@ class Dims:
         return len(METRIC_NAMES)
 
     @staticmethod
+    def node_base(k: int) -> int:
+        """Index of node k's first coordinate in q (host side; kernels use
+        :func:`tisolar.kernels.layout.node_base`)."""
+        return BODY_COORDS + NODE_COORDS * k
+
+    @staticmethod
     def node_slice(k: int) -> slice:
-        return slice(3 + 4 * k, 7 + 4 * k)
+        return slice(Dims.node_base(k), Dims.node_base(k + 1))

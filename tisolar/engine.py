@@ -18,6 +18,7 @@ class Engine:
     state: "object"
     workspace: "object"
     integrator: "object"
+    statics: "object"
 
     @property
     def dims(self) -> Dims:
@@ -45,6 +46,7 @@ def get_engine(params: list[InstanceParams], *, arch: str = "cpu") -> Engine:
     from .integrator import GeneralizedAlpha
     from .model import Model, batch_dims, check_batch
     from .state import State
+    from .statics import Statics
     from .workspace import Workspace
     backend.init(arch)
     check_batch(params)
@@ -54,7 +56,8 @@ def get_engine(params: list[InstanceParams], *, arch: str = "cpu") -> Engine:
         model = Model(dims)
         state = State(dims)
         ws = Workspace(dims)
-        eng = Engine(model, state, ws, GeneralizedAlpha(model, state, ws))
+        integrator = GeneralizedAlpha(model, state, ws)
+        eng = Engine(model, state, ws, integrator, Statics(integrator))
         _ENGINES[dims] = eng
     eng.model.load(params)
     return eng

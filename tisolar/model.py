@@ -38,6 +38,7 @@ class Model:
         self.dims = dims
         self.params: list[InstanceParams] = []
         self.n_active = 0
+        self._encoded: dict[str, np.ndarray] = {}
         members = {k: (ti.i32 if _INTEGER[k] else ti.f64) for k in KERNEL_PARAMS}
         self.par = ti.types.struct(**members).field(shape=dims.instance_count)
         self.mass_pattern = ti.field(ti.f64, shape=(4, 4))
@@ -56,6 +57,11 @@ class Model:
                              for k in KERNEL_PARAMS})
         self.params = list(params)
         self.n_active = len(params)
+        self._encoded = {k: np.array([r[k] for r in rows[:self.n_active]]) for k in KERNEL_PARAMS}
+
+    def encoded(self, name: str) -> np.ndarray:
+        """One kernel parameter of the loaded instances as the kernels see it (host copy), (n_active,)."""
+        return self._encoded[name]
 
 
 _SIZE_FIELDS = (("panel", "elem_count"), ("thermal", "face_elements"), ("thermal", "core_elements"),

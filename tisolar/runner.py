@@ -33,11 +33,13 @@ def summary_metric_columns() -> list[str]:
 _TEMPERATURE_MAXIMA = ("T_up_root", "T_low_root", "dT_mean")
 
 
-def _channel_available(params: Sequence[InstanceParams]) -> np.ndarray:
-    """(n, output_count) bool: which output channels an instance's model has (others are NaN)."""
-    ok = np.ones((len(params), len(OUTPUT_NAMES)), bool)
-    fem = np.array([p.thermal.load == "fem" for p in params])
-    clear = np.array([p.joint.kind == "clearance" for p in params])
+def _channel_available(model) -> np.ndarray:
+    """(n, output_count) bool: which output channels an instance's model has (others are
+    NaN), from the Model's own encoding of the thermal load and the joint kind."""
+    from .enums import JointKind, ThermalMode
+    fem = model.encoded("thermal_load") == ThermalMode.FEM
+    clear = model.encoded("joint_kind") == JointKind.CLEARANCE
+    ok = np.ones((model.n_active, len(OUTPUT_NAMES)), bool)
     for col in TEMPERATURE_CHANNELS:
         ok[:, OUTPUT_NAMES.index(col)] = fem
     for col in CLEARANCE_CHANNELS:
@@ -101,23 +103,8 @@ def simulate(params: "InstanceParams | Sequence[InstanceParams] | pd.DataFrame",
             the memory limit is refused before anything is allocated.
     """
     from .engine import get_engine
-    from .enums import FailReason, Status
     from .limits import check_job, estimate_job
-    if isinstance(params, InstanceParams):
-        params = [params]
-    elif isinstance(params, pd.DataFrame):
-        from .params.table import instances_from_table
-        params = instances_from_table(params)
-    elif isinstance(params, (str, bytes)) or not isinstance(params, Iterable):
-        raise TypeError(f"params: InstanceParams, a list of them or a parameter table (DataFrame) is "
-                        f"required, got {type(params).__name__}" + (" (a preset name? use tisolar.preset(name))"
-                                                                     if isinstance(params, str) else ""))
-    params = list(params)
-    bad = [type(p).__name__ for p in params if not isinstance(p, InstanceParams)]
-    if bad:
-        raise TypeError(f"params: every item must be InstanceParams, got {bad[0]}")
-    if not params:
-        raise ValueError("params: no instances")
+    params = _as_instances(params)
     for name, v in (("t_end", t_end), ("output_dt", output_dt)):
         if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or not v > 0:
             raise ValueError(f"{name} = {v!r} must be a finite time > 0 [s]")
@@ -132,18 +119,58 @@ def simulate(params: "InstanceParams | Sequence[InstanceParams] | pd.DataFrame",
                          "compiles its kernels: about a minute cold, seconds from Taichi's cache) …\n")
         sys.stderr.flush()
     eng = get_engine(params, arch=arch)
-    ig, st = eng.integrator, eng.state
-    ig.initialize()
+    times = output_times(t_end, output_dt)
+    rec, compile_time, wall = _integrate(eng, times, progress, t0)
+    rec = np.where(_channel_available(eng.model)[:, None, :], rec, np.nan)
+    ts = _timeseries(rec, times)
+    summary = _summary(eng, params, labels, rec, ts, t_end)
+    from ._version import __version__
+    meta = dict(version=__version__, t_end=t_end, output_dt=output_dt, arch=arch, instance_count=n)
+    return SimulationResult(summary=summary, timeseries=ts, wear_profiles=_wear_profiles(eng),
+                            wall_time=wall, compile_time=compile_time, metadata=meta)
+
+
+def _as_instances(params) -> list[InstanceParams]:
+    if isinstance(params, InstanceParams):
+        return [params]
+    if isinstance(params, pd.DataFrame):
+        from .params.table import instances_from_table
+        return instances_from_table(params)
+    if isinstance(params, (str, bytes)) or not isinstance(params, Iterable):
+        raise TypeError(f"params: InstanceParams, a list of them or a parameter table (DataFrame) is "
+                        f"required, got {type(params).__name__}" + (" (a preset name? use tisolar.preset(name))"
+                                                                     if isinstance(params, str) else ""))
+    params = list(params)
+    bad = [type(p).__name__ for p in params if not isinstance(p, InstanceParams)]
+    if bad:
+        raise TypeError(f"params: every item must be InstanceParams, got {bad[0]}")
+    if not params:
+        raise ValueError("params: no instances")
+    return params
+
+
+def output_times(t_end: float, output_dt: float) -> np.ndarray:
+    """0, output_dt, 2 output_dt, … and t_end [s]."""
     times = np.arange(0.0, t_end + 0.5 * output_dt, output_dt)
     times[-1] = min(times[-1], t_end)
     if times[-1] < t_end - 1e-12:
         times = np.append(times, t_end)
+    return times
+
+
+def _integrate(eng, times: np.ndarray, progress: bool, t0: float):
+    """Initialise, advance segment by segment to each output time and record: the frames
+    (n, n_times, n_out), the compile time (set-up and first segment) and the wall time."""
+    from .enums import Status
+    ig, st = eng.integrator, eng.state
+    n = eng.model.n_active
+    ig.initialize()
     frames = [ig.record()]
     # the first segment compiles the stepping kernel; time it apart from the run
-    ig.advance(times[1] if len(times) > 1 else t_end)
+    ig.advance(times[1] if len(times) > 1 else times[-1])
     frames.append(ig.record())
     compile_time = time.perf_counter() - t0
-    prog = Progress(t_end, n, enabled=progress)
+    prog = Progress(times[-1], n, enabled=progress)
     t1 = time.perf_counter()
     for tk in times[2:]:
         ig.advance(tk)
@@ -151,25 +178,30 @@ def simulate(params: "InstanceParams | Sequence[InstanceParams] | pd.DataFrame",
         if progress:
             prog.update(tk, int(np.sum(st.status.to_numpy()[:n] == Status.FAILED)))
     wall = time.perf_counter() - t1
-    status = st.status.to_numpy()[:n]
-    status[status == Status.RUNNING] = Status.FINISHED
-    full = st.status.to_numpy()
-    full[:n] = status
-    st.status.from_numpy(full)
-    prog.update(t_end, int(np.sum(status == Status.FAILED)), force=True)
+    ig.finish()
+    prog.update(times[-1], int(np.sum(st.status.to_numpy()[:n] == Status.FAILED)), force=True)
+    return np.stack(frames[: len(times)], axis=1), compile_time, wall
 
-    rec = np.stack(frames[: len(times)], axis=1)  # (n, n_times, n_out)
-    available = _channel_available(params)
-    rec = np.where(available[:, None, :], rec, np.nan)
+
+def _timeseries(rec: np.ndarray, times: np.ndarray) -> pd.DataFrame:
+    """The wide time-series table: one row per instance and recorded output time."""
+    n = rec.shape[0]
     ts = pd.DataFrame(rec.reshape(-1, rec.shape[2]), columns=list(OUTPUT_NAMES))
     ts.insert(0, "instance", np.repeat(np.arange(n), len(times)))
-    # a failed instance stops at its fail time: drop the frozen samples after it
     target = np.tile(times, n)
     # an instance records at its own time: on the output time or up to one step past it
-    # (the output schedule never shortens a step); a failed instance stops before it
-    keep = ts["t"].to_numpy() >= target - 1e-9 * max(1.0, t_end)
-    ts = ts[keep].reset_index(drop=True)
+    # (the output schedule never shortens a step); a failed instance stops before it, and
+    # its frozen samples after the failure are dropped
+    keep = ts["t"].to_numpy() >= target - 1e-9 * max(1.0, times[-1])
+    return ts[keep].reset_index(drop=True)
 
+
+def _summary(eng, params, labels, rec: np.ndarray, ts: pd.DataFrame, t_end: float) -> pd.DataFrame:
+    """Parameters, status, counters, final values and metrics, one row per instance."""
+    from .enums import FailReason, JointKind, Status
+    st = eng.state
+    n = len(params)
+    status = st.status.to_numpy()[:n]
     summary = table_from_instances(params)
     summary.insert(0, "model", labels)
     summary.insert(0, "instance", np.arange(n))
@@ -188,29 +220,38 @@ def simulate(params: "InstanceParams | Sequence[InstanceParams] | pd.DataFrame",
     for k, name in enumerate(METRIC_NAMES):
         summary[f"max_abs_{name}"] = mets[:, k]
     # running maxima of a channel the model lacks are NaN too
+    available = _channel_available(eng.model)
     for name, col in (("dT_root", "dT_root"), ("contact_force", "contact_force"),
                       ("late_contact_force", "contact_force")):
         summary.loc[~available[:, OUTPUT_NAMES.index(col)], f"max_abs_{name}"] = np.nan
     for col in _TEMPERATURE_MAXIMA:
         summary[f"max_{col}"] = ts.groupby("instance")[col].max().reindex(range(n)).to_numpy()
-    # clearance joint: impacts, slip and the wear profile (body frame, angle from body +x)
-    clear = np.array([p.joint.kind == "clearance" for p in params])
+    # clearance joint: impacts, slip and the deepest wear (body frame, angle from body +x)
+    clear = eng.model.encoded("joint_kind") == JointKind.CLEARANCE
     wear = st.wear.to_numpy()[:n]
-    bins = wear.shape[1]
-    angles = np.degrees(-np.pi + (np.arange(bins) + 0.5) * 2 * np.pi / bins)
+    angles = wear_bin_angles_deg(wear.shape[1])
     summary["impacts"] = np.where(clear, st.impact_count.to_numpy()[:n], 0)
     summary["slip_distance"] = np.where(clear, st.slip_total.to_numpy()[:n], np.nan)
     summary["max_wear_depth"] = np.where(clear, wear.max(axis=1), np.nan)
     summary["wear_peak_angle_deg"] = np.where(clear & (wear.max(axis=1) > 0), angles[wear.argmax(axis=1)], np.nan)
     # the late window never opened: no value rather than a zero
-    never = np.array([p.metrics.late_window_start > t_end for p in params])
+    never = eng.model.encoded("metrics_late_window_start") > t_end
     late_cols = [f"max_abs_{m}" for m in METRIC_NAMES if m.startswith("late_")]
     summary.loc[never, late_cols] = np.nan
-    rows = [pd.DataFrame({"instance": i, "angle_deg": angles, "wear_depth": wear[i]})
-            for i in range(n) if clear[i]]
-    wear_profiles = pd.concat(rows, ignore_index=True) if rows else pd.DataFrame(
-        columns=["instance", "angle_deg", "wear_depth"])
-    from ._version import __version__
-    meta = dict(version=__version__, t_end=t_end, output_dt=output_dt, arch=arch, instance_count=n)
-    return SimulationResult(summary=summary, timeseries=ts, wear_profiles=wear_profiles,
-                            wall_time=wall, compile_time=compile_time, metadata=meta)
+    return summary
+
+
+def wear_bin_angles_deg(bins: int) -> np.ndarray:
+    """Centre angles of the sleeve's wear bins [deg], body frame, from −180°."""
+    return np.degrees(-np.pi + (np.arange(bins) + 0.5) * 2 * np.pi / bins)
+
+
+def _wear_profiles(eng) -> pd.DataFrame:
+    """instance, angle_deg, wear_depth [deg, m] of every clearance-joint instance."""
+    from .enums import JointKind
+    n = eng.model.n_active
+    clear = eng.model.encoded("joint_kind") == JointKind.CLEARANCE
+    wear = eng.state.wear.to_numpy()[:n]
+    angles = wear_bin_angles_deg(wear.shape[1])
+    rows = [pd.DataFrame({"instance": i, "angle_deg": angles, "wear_depth": wear[i]}) for i in range(n) if clear[i]]
+    return pd.concat(rows, ignore_index=True) if rows else pd.DataFrame(columns=["instance", "angle_deg", "wear_depth"])

@@ -31,6 +31,12 @@ class State:
         contact_on, contact_vel0: clearance-joint contact flag at the last accepted step and
             the impact velocity δ̇⁻ of eq (55) captured at its onset [m/s].
         impact_count, slip_total: contact onsets and accumulated slip distance [m].
+        streak: accepted steps since the step size was last reduced (fixed-step control) (N,).
+        mat, pivots, jac_h: the iteration matrix (N, n, n), n = ``dims.system_size``, the row
+            exchanges of its structured factors (N, 4 elem_count + 10) and the step size the
+            stored factors were built for (N,; 0: none stored). With Jacobian reuse the
+            factors carry over from step to step, so they are part of the state: a
+            checkpoint without them would continue with other Newton iterates.
     """
 
     def __init__(self, dims: Dims):
@@ -51,6 +57,10 @@ class State:
             "wear": ti.field(f64, shape=(n, dims.wear_bin_count)),
             "contact_on": ti.field(i32, shape=n), "contact_vel0": ti.field(f64, shape=n),
             "impact_count": ti.field(i32, shape=n), "slip_total": ti.field(f64, shape=n),
+            "streak": ti.field(i32, shape=n),
+            "mat": ti.field(f64, shape=(n, dims.system_size, dims.system_size)),
+            "pivots": ti.field(i32, shape=(n, 4 * dims.elem_count + 10)),
+            "jac_h": ti.field(f64, shape=n),
         }
         for k, f in self._fields.items():
             setattr(self, k, f)

@@ -10,14 +10,11 @@ __all__ = ["Workspace"]
 
 @ti.data_oriented
 class Workspace:
-    """Newton matrix and right-hand side per instance, plus the step's saved start state.
+    """Newton right-hand side per instance, the step's saved start state and the thermal
+    scratch (the iteration matrix and its reusable factors are State: they outlive a step).
 
     Attributes:
-        mat: (N, n, n) iteration matrix, n = ``dims.system_size``; after a structured
-            solve, its factors (reused by the following Newton iterations and steps).
-        pivots: (N, 4 elem_count + 10) row exchanges of those factors.
-        jac_h: (N,) step size the stored factors were built for; 0 when mat holds none.
-        rhs: (N, n) right-hand side, overwritten by the solution.
+        rhs: (N, n) right-hand side, n = ``dims.system_size``, overwritten by the solution.
         q0, v0, acc0, agen0: (N, q_count) state at the start of the step (for retries).
         lam0: (N, 3) multipliers at the start of the step.
         out: (N, output_count) output channels of the last :meth:`record`.
@@ -26,14 +23,12 @@ class Workspace:
             element at the current equilibrium time.
         tri_a, tri_b, tri_c, tri_d, tri_x: (N, thermal_node_count) tridiagonal scratch of
             the column Newton iterations.
+        invariants: (N, 5) energies and momenta of the last :meth:`GeneralizedAlpha.invariants`.
     """
 
     def __init__(self, dims: Dims):
         n, nq, ns = dims.instance_count, dims.q_count, dims.system_size
-        self.mat = ti.field(ti.f64, shape=(n, ns, ns))
         self.rhs = ti.field(ti.f64, shape=(n, ns))
-        self.pivots = ti.field(ti.i32, shape=(n, 4 * dims.elem_count + 10))
-        self.jac_h = ti.field(ti.f64, shape=n)
         self.q0 = ti.field(ti.f64, shape=(n, nq))
         self.v0 = ti.field(ti.f64, shape=(n, nq))
         self.acc0 = ti.field(ti.f64, shape=(n, nq))
@@ -48,3 +43,4 @@ class Workspace:
         self.tri_c = ti.field(ti.f64, shape=(n, nt))
         self.tri_d = ti.field(ti.f64, shape=(n, nt))
         self.tri_x = ti.field(ti.f64, shape=(n, nt))
+        self.invariants = ti.field(ti.f64, shape=(n, 5))

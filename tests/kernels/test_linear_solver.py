@@ -60,7 +60,7 @@ def test_structured_solve_matches_dense_and_numpy(rng, t, cm, cc, ck, s):
         m = len(params) // 2
         a[m:2 * m] = a[:m]
         f.from_numpy(a)
-    mat, rhs = eng.integrator.assemble_all(t, cm, cc, ck, s)
+    mat, rhs = eng.statics.assemble_all(t, cm, cc, ck, s)
     m = len(params) // 2
     mask = _structure_mask(eng.dims.elem_count)
     dense = mat[m:]
@@ -68,7 +68,7 @@ def test_structured_solve_matches_dense_and_numpy(rng, t, cm, cc, ck, s):
     assert np.array_equal(mat[:m], dense) and np.array_equal(rhs[:m], rhs[m:])
     ref = np.linalg.solve(dense, rhs[m:, :, None])[..., 0]
     cond = np.linalg.cond(dense)
-    x, bad = eng.integrator.solve_all()
+    x, bad = eng.statics.solve_all()
     # statics of a clearance joint out of contact is singular (the body floats): only
     # well-posed systems are compared, and all others must be
     ok = cond < 1e13
@@ -83,8 +83,8 @@ def test_structured_solve_matches_dense_and_numpy(rng, t, cm, cc, ck, s):
 def test_structured_solve_flags_a_singular_system():
     eng = get_engine([preset("IJ-T-M")])
     eng.integrator.initialize()
-    eng.integrator.assemble_all(0.0, 0.0, 0.0, 0.0, 1.0)    # cm = ck = 0: the panel blocks are zero
-    _, bad = eng.integrator.solve_all()
+    eng.statics.assemble_all(0.0, 0.0, 0.0, 0.0, 1.0)    # cm = ck = 0: the panel blocks are zero
+    _, bad = eng.statics.solve_all()
     assert bad[0] == 1
 
 

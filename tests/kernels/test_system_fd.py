@@ -33,7 +33,7 @@ def _perturbed_state(eng, rng, n_active, latch_side):
 
 def _residual(eng, t):
     # cm = cc = ck = 0 keeps only the right-hand side: rhs = −r(q, v)
-    _, rhs = eng.integrator.assemble_all(t, 0.0, 0.0, 0.0, 1.0)
+    _, rhs = eng.statics.assemble_all(t, 0.0, 0.0, 0.0, 1.0)
     return -rhs
 
 
@@ -50,8 +50,8 @@ def test_system_tangents_match_finite_differences(rng, latch_side):
     phi = out[0, OUTPUT_NAMES.index("deploy_angle")]
     assert 0.5 < abs(math.degrees(phi) - 90) < 0.6          # inside the damping ramp
     assert out[0, OUTPUT_NAMES.index("latch_torque")] * latch_side < 0
-    mat_k, _ = eng.integrator.assemble_all(t, 0.0, 0.0, 1.0, 1.0)
-    mat_c, _ = eng.integrator.assemble_all(t, 0.0, 1.0, 0.0, 1.0)
+    mat_k, _ = eng.statics.assemble_all(t, 0.0, 0.0, 1.0, 1.0)
+    mat_c, _ = eng.statics.assemble_all(t, 0.0, 1.0, 0.0, 1.0)
     nq = eng.dims.q_count
     h = 1e-7
     for which, field, mat, cols in (("q", eng.state.q, mat_k, range(nq)),
@@ -81,7 +81,7 @@ def test_constraint_columns_are_jacobian_transpose(rng):
     params = [preset("III"), preset("I")]
     eng = get_engine(params)
     _perturbed_state(eng, rng, 2, +1)
-    mat, _ = eng.integrator.assemble_all(0.0, 0.0, 0.0, 1.0, 1.0)
+    mat, _ = eng.statics.assemble_all(0.0, 0.0, 0.0, 1.0, 1.0)
     nq = eng.dims.q_count
     for i, kind in enumerate(("ideal", "fixed")):
         rows = mat[i][nq:, :nq]
@@ -112,8 +112,8 @@ def test_clearance_contact_tangent(rng, slip):
     v[0, 3:5] += slip * tang + 2e-3 * np.array([math.cos(ang), math.sin(ang)])
     st.q.from_numpy(q)
     st.v.from_numpy(v)
-    mat_k, _ = ig.assemble_all(0.5, 0.0, 0.0, 1.0, 1.0)
-    mat_c, _ = ig.assemble_all(0.5, 0.0, 1.0, 0.0, 1.0)
+    mat_k, _ = eng.statics.assemble_all(0.5, 0.0, 0.0, 1.0, 1.0)
+    mat_c, _ = eng.statics.assemble_all(0.5, 0.0, 1.0, 0.0, 1.0)
     h = 1e-10   # ≪ the 10 µm penetration: truncation (h/δ)² ~ 1e-10
     for field, x, mat in ((st.q, q, mat_k), (st.v, v, mat_c)):
         fd = np.zeros((nq, 7))

@@ -95,3 +95,10 @@ def test_the_graph_sees_lazy_imports():
     g = import_graph()
     assert "tisolar.runner" in g["tisolar.shards"]            # imported inside run_shard
     assert "tisolar.params.instance" in g["tisolar.params.table"]
+
+
+def test_no_module_is_a_god_module():
+    """One physics or one job per module: none over ~400 lines (the integrator was 1,033)."""
+    sizes = {p.relative_to(PKG.parent).as_posix(): len(p.read_text().splitlines()) for p in PKG.rglob("*.py")}
+    big = {k: v for k, v in sizes.items() if v > 420}
+    assert not big, f"modules over 420 lines: {big}"

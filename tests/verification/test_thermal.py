@@ -18,7 +18,7 @@ def test_incidence_angle_scales_absorbed_flux(sun_deg, cos_inc):
     p = thermal_panel(**{"thermal.sun_angle": math.radians(sun_deg), "thermal.theta": 1.0})
     eng = get_engine([p])
     eng.integrator.initialize()
-    eng.integrator.thermal_only(40000.0, 5.0)
+    eng.statics.thermal_only(40000.0, 5.0)
     temp = eng.state.temp.to_numpy()[0, 0]
     if cos_inc > 0:
         ss = steady_state(p.panel, p.thermal, cos_incidence=cos_inc)
@@ -36,8 +36,8 @@ def test_deformed_slope_changes_the_incidence():
     eng = get_engine([p])
     ig = eng.integrator
     ig.initialize()
-    ig.static_solve(load_steps=5)
-    ig.thermal_only(60.0, 1e-2)
+    eng.statics.static_solve(load_steps=5)
+    eng.statics.thermal_only(60.0, 1e-2)
     temp = eng.state.temp.to_numpy()[0]
     dt_elem = temp[:, -1] - temp[:, 0]
     assert np.all(np.diff(dt_elem) < 0)          # monotonically less sun towards the tip

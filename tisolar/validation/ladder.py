@@ -29,7 +29,7 @@ def _tip_static(p: InstanceParams, *, load_steps=1, t_eval=0.0):
     from ..engine import get_engine
     eng = get_engine([p])
     eng.integrator.initialize()
-    eng.integrator.static_solve(t_eval=t_eval, load_steps=load_steps)
+    eng.statics.static_solve(t_eval=t_eval, load_steps=load_steps)
     q = eng.state.q.to_numpy()[0]
     tip = 3 + 4 * p.panel.elem_count
     return q[tip] - p.body.hinge_x, q[tip + 1] - p.body.hinge_y, q
@@ -72,8 +72,8 @@ def cantilever_modes(p: InstanceParams, count: int = 3) -> np.ndarray:
     ig = eng.integrator
     ig.initialize()
     nq = eng.dims.q_count
-    mmat, _ = ig.assemble_all(0.0, 1.0, 0.0, 0.0, 1.0)
-    kmat, _ = ig.assemble_all(0.0, 0.0, 0.0, 1.0, 1.0)
+    mmat, _ = eng.statics.assemble_all(0.0, 1.0, 0.0, 0.0, 1.0)
+    kmat, _ = eng.statics.assemble_all(0.0, 0.0, 0.0, 1.0, 1.0)
     m, k = mmat[0][:nq, :nq], kmat[0][:nq, :nq]
     g = kmat[0][nq:nq + 3, :nq]
     if p.joint.kind != "fixed":
@@ -119,7 +119,7 @@ def _free_floating_history(h: float, t_end: float, *, omega=0.02, load=40.0):
     eng = get_engine([bent])
     ig, st = eng.integrator, eng.state
     ig.initialize()
-    ig.static_solve(load_steps=2)
+    eng.statics.static_solve(load_steps=2)
     free = free_floating_params(**{"integrator.dt": h})
     eng.model.load([free])
     q = st.q.to_numpy()
@@ -205,7 +205,7 @@ def thermal_history(p: InstanceParams, times, dt: float):
     out = []
     for t in times:
         if t > 0:
-            eng.integrator.thermal_only(t, dt)
+            eng.statics.thermal_only(t, dt)
         temp = eng.state.temp.to_numpy()[0, 0]
         out.append(temp[-1] - temp[0])
     return np.array(out)
@@ -233,9 +233,9 @@ def case_thermal_steady(ctx) -> list[Record]:
     eng = get_engine([p])
     ig = eng.integrator
     ig.initialize()
-    ig.thermal_only(40000.0, 5.0)           # ≫ the 160 s time constant of the mean temperature
+    eng.statics.thermal_only(40000.0, 5.0)           # ≫ the 160 s time constant of the mean temperature
     temp = eng.state.temp.to_numpy()[0, 0]
-    ig.static_solve(load_steps=4)
+    eng.statics.static_solve(load_steps=4)
     length = p.panel.length
     tip_w = eng.state.q.to_numpy()[0][3 + 4 * p.panel.elem_count + 1] - p.body.hinge_y
     loads = section_thermal_loads(p.panel, ss.y, ss.temperature, p.thermal.initial_temperature)

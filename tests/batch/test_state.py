@@ -1,0 +1,107 @@
+"""State is complete and Model is static: snapshot → restore → continue is bit-identical to an
+uninterrupted run, a run leaves the Model as it was loaded, and every way an instance stops
+is reported with its own reason (each provoked here)."""
+import numpy as np
+
+from tisolar import preset
+from tisolar.engine import get_engine
+from tisolar.enums import FailReason, Status
+
+
+def _batch():
+    # clearance (adaptive step, contact memory, wear), thermal FEM, Jacobian reuse, fixed joint
+    return [preset("CJ-T-M", {"thermal.sunrise_time": 0.0}), preset("IJ-T-M", {"thermal.sunrise_time": 0.0}),
+            preset("I", {"thermal.sunrise_time": 0.0}), preset("CJ-M", {"integrator.jacobian_reuse": False})]
+
+
+def _model_snapshot(model):
+    return {k: v.copy() for k, v in model.par.to_numpy().items()}
+
+
+def test_snapshot_restore_continue_is_bit_identical():
+    eng = get_engine(_batch())
+    ig, st = eng.integrator, eng.state
+    ig.initialize()
+    ig.advance(0.4)
+    snap = st.snapshot()
+    ig.advance(0.9)
+    straight = st.snapshot()
+    out_straight = ig.record()
+    st.restore(snap)            # back to t = 0.4, the stored factors included
+    ig.advance(0.9)
+    again = st.snapshot()
+    assert set(again) == set(straight)
+    for k in straight:
+        assert np.array_equal(again[k], straight[k], equal_nan=True), f"state field {k!r} differs after restore"
+    assert np.array_equal(ig.record(), out_straight, equal_nan=True)
+    n = len(_batch())
+    assert (st.step_count.to_numpy()[:n] > 100).all() and st.impact_count.to_numpy()[0] >= 0
+
+
+def test_a_run_leaves_the_model_unchanged():
+    eng = get_engine(_batch())
+    before = _model_snapshot(eng.model)
+    eng.integrator.initialize()
+    eng.integrator.advance(0.3)
+    eng.integrator.record()
+    eng.integrator.invariants()
+    eng.statics.assemble_all(0.3, 1.0, 0.0, 0.0, 1.0)
+    after = _model_snapshot(eng.model)
+    for k in before:
+        assert np.array_equal(before[k], after[k]), f"Model.par.{k} was written by a run"
+
+
+def _reason(eng, i=0):
+    st = eng.state
+    return Status(st.status.to_numpy()[i]), FailReason(st.reason.to_numpy()[i])
+
+
+def test_thermal_non_convergence_is_a_reason():
+    # an absurd flux on a cold column: Newton on T⁴ from 290 K overshoots by orders of
+    # magnitude and comes back by ¾ per iteration, far more than the 20 allowed iterations
+    p = preset("IJ-T", {"thermal.sunrise_time": 0.0, "thermal.penumbra_duration": 0.0,
+                        "thermal.solar_flux": 1e12})
+    eng = get_engine([p])
+    eng.integrator.initialize()
+    eng.statics.thermal_only(1.0, 1.0)
+    assert _reason(eng) == (Status.FAILED, FailReason.THERMAL_NOT_CONVERGED)
+    # in a run, the step is retried shorter, and fails once no shorter step is allowed
+    q = p.replace({"integrator.dt": 1.0, "integrator.dt_min": 1.0})
+    eng = get_engine([q])
+    eng.integrator.initialize()
+    eng.integrator.advance(1.0)
+    assert _reason(eng) == (Status.FAILED, FailReason.THERMAL_NOT_CONVERGED)
+    assert eng.state.fail_time.to_numpy()[0] == 0.0
+
+
+def test_static_non_convergence_and_non_finite_are_reasons():
+    from tisolar.validation.instances import cantilever_params
+    p = cantilever_params(**{"tip_load.force_y": 2e4})    # a large deflection: Newton needs many iterations
+    eng = get_engine([p])
+    eng.integrator.initialize()
+    eng.statics.static_solve(load_steps=1, max_iter=2)
+    assert _reason(eng) == (Status.FAILED, FailReason.STATIC_NOT_CONVERGED)
+    eng.integrator.initialize()
+    eng.statics.static_solve(load_steps=4, max_iter=50)
+    assert _reason(eng) == (Status.RUNNING, FailReason.NONE)
+    eng.integrator.initialize()
+    q = eng.state.q.to_numpy()
+    q[0, 10] = np.nan                                   # a non-finite coordinate
+    eng.state.q.from_numpy(q)
+    eng.statics.static_solve(load_steps=1, max_iter=5)
+    # a NaN state used to be reported as a singular matrix
+    assert _reason(eng) == (Status.FAILED, FailReason.NON_FINITE_STATE)
+
+
+def test_a_non_finite_state_in_a_run_is_its_own_reason():
+    eng = get_engine([preset("IJ-M"), preset("IJ-M")])
+    ig = eng.integrator
+    ig.initialize()
+    ig.advance(0.1)
+    q = eng.state.q.to_numpy()
+    q[0, 10] = np.nan
+    eng.state.q.from_numpy(q)
+    ig.advance(0.2)
+    assert _reason(eng, 0) == (Status.FAILED, FailReason.NON_FINITE_STATE)   # it used to read "singular matrix"
+    assert eng.state.fail_time.to_numpy()[0] == 0.1
+    assert _reason(eng, 1) == (Status.RUNNING, FailReason.NONE) and eng.state.t.to_numpy()[1] == 0.2

@@ -1,0 +1,178 @@
+"""What an instance reports: the output channels (placed by name, from
+:data:`tisolar.dims.OUTPUT_NAMES`), the running-metric quantities (from
+:data:`tisolar.dims.METRIC_NAMES`) and the energy/momentum invariants."""
+import math
+
+import taichi as ti
+
+from ..dims import METRIC_NAMES, OUTPUT_INDEX, OUTPUT_NAMES
+from ..enums import JointKind
+from ..kernels.ancf import GAUSS_W, GAUSS_XI, ancf_element_energy, hermite_values
+from ..kernels.layout import node_base
+
+__all__ = ["Recorder", "METRIC_SOURCES"]
+
+METRIC_SOURCES = {"body_x": "body_x", "body_y_rel": "body_y_rel", "body_theta": "body_theta",
+                  "deploy_angle_dev": "deploy_angle", "spring_torque": "spring_torque",
+                  "latch_torque": "latch_torque", "tip_y_rel": "tip_y_rel", "dT_root": "dT_root",
+                  "contact_force": "contact_force"}
+"""Metric (without the ``late_`` prefix) → the output channel it is taken from;
+``deploy_angle_dev`` is the deployment angle's deviation from π/2."""
+
+
+def _metric_plan():
+    plan = []
+    for name in METRIC_NAMES:
+        late = name.startswith("late_")
+        base = name[5:] if late else name
+        plan.append((OUTPUT_INDEX[METRIC_SOURCES[base]], base == "deploy_angle_dev", late))
+    return plan
+
+
+_METRICS = _metric_plan()
+_O = OUTPUT_INDEX
+_N_OUT = len(OUTPUT_NAMES)
+_N_METRICS = len(METRIC_NAMES)
+
+
+@ti.data_oriented
+class Recorder:
+    def __init__(self, model, state, ws, *, thermal, joint, hinge, controller):
+        self.model, self.state, self.ws = model, state, ws
+        self.thermal, self.joint, self.hinge, self.controller = thermal, joint, hinge, controller
+        d = model.dims
+        self.n_elem, self.n_tn, self.n_bins = d.elem_count, d.thermal_node_count, d.wear_bin_count
+
+    @ti.func
+    def outputs(self, i, t):
+        """The :data:`tisolar.dims.OUTPUT_NAMES` channels of instance i at time t."""
+        p = self.model.par[i]
+        o = ti.Vector.zero(ti.f64, _N_OUT)
+        ref, _ref_v = self.controller.reference(i, t)
+        phi, g, _hphi, v3 = self.hinge.angle(i)
+        ts, _dts = self.hinge.spring(i, phi)
+        tl, _dl, _dld = self.hinge.latch(i, phi, g.dot(v3))
+        fc = self.controller.force(i, t)
+        tip = node_base(self.n_elem)
+        tip_rel = self.joint.hinge_offset_body(i, tip)
+        o[_O["t"]] = t
+        o[_O["body_x"]] = self.state.q[i, 0]
+        o[_O["body_y"]] = self.state.q[i, 1]
+        o[_O["body_theta"]] = self.state.q[i, 2]
+        o[_O["body_y_rel"]] = self.state.q[i, 1] - ref[1]
+        o[_O["deploy_angle"]] = phi
+        o[_O["spring_torque"]] = ts
+        o[_O["latch_torque"]] = tl
+        o[_O["control_force_x"]] = fc[0]
+        o[_O["control_force_y"]] = fc[1]
+        o[_O["control_torque"]] = fc[2]
+        o[_O["drive_force"]] = self.controller.drive(i, t)
+        o[_O["tip_x"]] = self.state.q[i, tip]
+        o[_O["tip_y"]] = self.state.q[i, tip + 1]
+        o[_O["tip_y_rel"]] = tip_rel[1]
+        o[_O["thermal_curvature"]] = self.ws.elem_load[i, 0, 1]
+        o[_O["thermal_axial_strain"]] = self.ws.elem_load[i, 0, 0]
+        nt = self.n_tn
+        t_up_m = 0.0
+        t_low_m = 0.0
+        for e in range(self.n_elem):
+            t_up_m += self.state.temp[i, e, nt - 1] / self.n_elem
+            t_low_m += self.state.temp[i, e, 0] / self.n_elem
+        t_up_r = self.state.temp[i, 0, nt - 1]
+        t_low_r = self.state.temp[i, 0, 0]
+        o[_O["T_up_root"]] = t_up_r
+        o[_O["T_low_root"]] = t_low_r
+        o[_O["dT_root"]] = t_up_r - t_low_r
+        o[_O["T_up_mean"]] = t_up_m
+        o[_O["T_low_mean"]] = t_low_m
+        o[_O["dT_mean"]] = t_up_m - t_low_m
+        if p.joint_kind == JointKind.CLEARANCE:
+            x, xd = self.joint.local(i)
+            _jq, fn, ft, _jd, _jv, _jdd = self.joint.contact_force(i, x, xd)
+            wmax = 0.0
+            for k in range(self.n_bins):
+                wmax = ti.max(wmax, self.state.wear[i, k])
+            o[_O["contact_force"]] = fn
+            o[_O["friction_force"]] = ft
+            o[_O["wear_depth_max"]] = wmax
+        pin = self.joint.hinge_offset_body(i, 3)   # pin centre relative to the sleeve centre
+        o[_O["pin_dx"]] = pin[0]
+        o[_O["pin_dy"]] = pin[1]
+        return o
+
+    @ti.func
+    def metric_values(self, i, t):
+        """The :data:`tisolar.dims.METRIC_NAMES` quantities (before |·|) at time t."""
+        o = self.outputs(i, t)
+        late = 0.0
+        if t >= self.model.par[i].metrics_late_window_start:
+            late = 1.0
+        m = ti.Vector.zero(ti.f64, _N_METRICS)
+        for k in ti.static(range(_N_METRICS)):
+            src, dev, is_late = ti.static(_METRICS[k])
+            v = o[src]
+            if ti.static(dev):
+                v = o[src] - 0.5 * math.pi
+            if ti.static(is_late):
+                v = late * v
+            m[k] = v
+        return m
+
+    @ti.kernel
+    def _record(self, n_active: ti.i32):
+        for i in range(n_active):
+            o = self.outputs(i, self.state.t[i])
+            for k in ti.static(range(_N_OUT)):
+                self.ws.out[i, k] = o[k]
+
+    @ti.kernel
+    def _invariants(self, n_active: ti.i32):
+        """Kinetic energy, strain energy, linear momentum (x, y) and angular momentum (z, about the origin)."""
+        for i in range(n_active):
+            p = self.model.par[i]
+            q = ti.static(self.state.q)
+            v = ti.static(self.state.v)
+            kin = 0.5 * (p.body_mass * (v[i, 0] ** 2 + v[i, 1] ** 2) + p.body_inertia * v[i, 2] ** 2)
+            px = p.body_mass * v[i, 0]
+            py = p.body_mass * v[i, 1]
+            lz = p.body_mass * (q[i, 0] * v[i, 1] - q[i, 1] * v[i, 0]) + p.body_inertia * v[i, 2]
+            strain = 0.0
+            l = p.elem_length
+            self.thermal.element_loads(i, self.state.t[i])
+            for e in range(self.n_elem):
+                eps_t = self.ws.elem_load[i, e, 0]
+                kap_t = self.ws.elem_load[i, e, 1]
+                base = node_base(e)
+                ev = ti.Vector.zero(ti.f64, 8)
+                for a in ti.static(range(8)):
+                    ev[a] = q[i, base + a]
+                strain += ancf_element_energy(ev, l, p.ea, p.ei, eps_t, kap_t)
+                gx = ti.Vector(GAUSS_XI)
+                gw = ti.Vector(GAUSS_W)
+                for g in range(5):
+                    sh = hermite_values(gx[g], l)
+                    r = ti.Vector([0.0, 0.0])
+                    rd = ti.Vector([0.0, 0.0])
+                    for k in ti.static(range(4)):
+                        r += sh[k] * ti.Vector([q[i, base + 2 * k], q[i, base + 2 * k + 1]])
+                        rd += sh[k] * ti.Vector([v[i, base + 2 * k], v[i, base + 2 * k + 1]])
+                    w = gw[g] * l * p.rho_a
+                    kin += 0.5 * w * rd.dot(rd)
+                    px += w * rd[0]
+                    py += w * rd[1]
+                    lz += w * (r[0] * rd[1] - r[1] * rd[0])
+            self.ws.invariants[i, 0] = kin
+            self.ws.invariants[i, 1] = strain
+            self.ws.invariants[i, 2] = px
+            self.ws.invariants[i, 3] = py
+            self.ws.invariants[i, 4] = lz
+
+    def record(self, n_active: int):
+        """Output channels (n_active, output_count) at each instance's current time."""
+        self._record(n_active)
+        return self.ws.out.to_numpy()[:n_active]
+
+    def invariants(self, n_active: int):
+        """(n_active, 5): kinetic energy [J], strain energy [J], P_x, P_y [N·s], L_z [N·m·s]."""
+        self._invariants(n_active)
+        return self.ws.invariants.to_numpy()[:n_active]

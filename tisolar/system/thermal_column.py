@@ -1,0 +1,171 @@
+"""Through-thickness thermal FEM of every panel element (eqs 40–45) and the element thermal
+loads (ε_T, κ_T) it gives the structure (eqs 15, 32; docs/thermal.md)."""
+import taichi as ti
+
+from ..constants import STEFAN_BOLTZMANN
+from ..enums import PenumbraShape, ThermalMode
+from ..kernels.ancf import hermite_d1
+from ..kernels.layout import node_base
+from ..kernels.thermal import solar_flux, thomas_solve_inplace
+
+__all__ = ["ThermalColumns", "COLUMN_NEWTON_MAX_ITER", "COLUMN_NEWTON_TOL"]
+
+COLUMN_NEWTON_MAX_ITER = 20
+"""Newton iterations of one column step before it counts as not converged."""
+COLUMN_NEWTON_TOL = 1e-10
+"""Largest temperature correction of a converged column Newton iteration [K]."""
+
+
+@ti.data_oriented
+class ThermalColumns:
+    """One column of 2 face + core elements per panel element, bottom → top (State.temp)."""
+
+    def __init__(self, model, state, ws):
+        self.model, self.state, self.ws = model, state, ws
+        d = model.dims
+        self.n_elem, self.n_tn = d.elem_count, d.thermal_node_count
+
+    @ti.func
+    def column_element(self, i, j):
+        """Thermal element j of a column (bottom → top): thickness [m], ρc [J/(m³·K)],
+        conductivity [W/(m·K)] and E·α·b [N/K] of its layer."""
+        p = self.model.par[i]
+        nf = self.model.dims.thermal_face_elements
+        nc = self.model.dims.thermal_core_elements
+        h = p.panel_face_thickness / nf
+        rhoc = p.face_rhoc
+        k = p.panel_face_conductivity
+        eab = p.face_eab
+        if j >= nf and j < nf + nc:
+            h = p.panel_core_thickness / nc
+            rhoc = p.core_rhoc
+            k = p.panel_core_conductivity
+            eab = p.core_eab
+        return h, rhoc, k, eab
+
+    @ti.func
+    def element_loads(self, i, t):
+        """Free thermal strain ε_T and curvature κ_T of every element at time t, into
+        Workspace.elem_load.
+
+        prescribed: the κ_ss (1 − e^{−(t−t_sun)/τ}) history; fem: layer-wise resultants of
+        the column's piecewise-linear profile, N_T = ∫Eα(T − T_0) dA, M_T = ∫Eα(T − T_0) y dA,
+        ε_T = N_T/EA and κ_T = −M_T/EI (a hotter upper face bends the panel clockwise).
+        """
+        p = self.model.par[i]
+        for e in range(self.n_elem):
+            eps_t = 0.0
+            kap_t = 0.0
+            if p.thermal_load == ThermalMode.PRESCRIBED and t > p.thermal_sunrise_time:
+                f = 1.0 - ti.exp(-(t - p.thermal_sunrise_time) / p.thermal_time_constant)
+                eps_t = p.thermal_axial_strain_steady * f
+                kap_t = p.kappa_ss * f
+            elif p.thermal_load == ThermalMode.FEM:
+                n_t = 0.0
+                m_t = 0.0
+                y = -0.5 * (2.0 * p.panel_face_thickness + p.panel_core_thickness)
+                for j in range(self.n_tn - 1):
+                    h, _, _, eab = self.column_element(i, j)
+                    ta = self.state.temp[i, e, j] - p.thermal_initial_temperature
+                    tb = self.state.temp[i, e, j + 1] - p.thermal_initial_temperature
+                    n_t += eab * h * 0.5 * (ta + tb)
+                    m_t += eab * h * (ta * (2.0 * y + (y + h)) + tb * (y + 2.0 * (y + h))) / 6.0
+                    y += h
+                eps_t = n_t / p.ea
+                kap_t = -m_t / p.ei
+            self.ws.elem_load[i, e, 0] = eps_t
+            self.ws.elem_load[i, e, 1] = kap_t
+
+    @ti.func
+    def column_residual(self, i, e, dt, q_abs0, q_abs1):
+        """θ-method residual and Jacobian of column e at iterate tri_x into tri_a/b/c/d (rhs = −R)."""
+        p = self.model.par[i]
+        nt = self.n_tn
+        th = p.thermal_theta
+        sig = STEFAN_BOLTZMANN
+        for k in range(nt):
+            self.ws.tri_a[i, k] = 0.0
+            self.ws.tri_b[i, k] = 0.0
+            self.ws.tri_c[i, k] = 0.0
+            self.ws.tri_d[i, k] = 0.0
+        for j in range(nt - 1):
+            h, rhoc, kc, _ = self.column_element(i, j)
+            cap = 0.5 * rhoc * h / dt          # lumped capacitance, eq (45)
+            g = kc / h                         # conductance, eq (45)
+            x0 = self.ws.tri_x[i, j]
+            x1 = self.ws.tri_x[i, j + 1]
+            o0 = self.ws.temp0[i, e, j]
+            o1 = self.ws.temp0[i, e, j + 1]
+            self.ws.tri_d[i, j] -= cap * (x0 - o0) + g * (th * (x0 - x1) + (1.0 - th) * (o0 - o1))
+            self.ws.tri_d[i, j + 1] -= cap * (x1 - o1) + g * (th * (x1 - x0) + (1.0 - th) * (o1 - o0))
+            self.ws.tri_b[i, j] += cap + th * g
+            self.ws.tri_b[i, j + 1] += cap + th * g
+            self.ws.tri_c[i, j] -= th * g
+            self.ws.tri_a[i, j + 1] -= th * g
+        # radiation to space (0 K) from both faces, absorbed sun on the upper face
+        xb = self.ws.tri_x[i, 0]
+        ob = self.ws.temp0[i, e, 0]
+        xt = self.ws.tri_x[i, nt - 1]
+        ot = self.ws.temp0[i, e, nt - 1]
+        eu = p.panel_emissivity_up
+        el = p.panel_emissivity_low
+        self.ws.tri_d[i, 0] -= th * el * sig * xb ** 4 + (1.0 - th) * el * sig * ob ** 4
+        self.ws.tri_b[i, 0] += th * 4.0 * el * sig * xb ** 3
+        self.ws.tri_d[i, nt - 1] -= th * (eu * sig * xt ** 4 - q_abs1) + (1.0 - th) * (eu * sig * ot ** 4 - q_abs0)
+        self.ws.tri_b[i, nt - 1] += th * 4.0 * eu * sig * xt ** 3
+
+    @ti.func
+    def advance(self, i, t0, dt):
+        """Advance every column of instance i from t0 to t0 + dt (temp0 holds the start);
+        returns 1 if every column's Newton converged within :data:`COLUMN_NEWTON_MAX_ITER`.
+
+        The incidence cos θ_s = max(0, n·u_sun) uses the element's mid-point normal of the
+        deformed panel at the start of the step (staggered coupling, docs/thermal.md).
+        Newton on the T⁴ terms with a tridiagonal solve per iteration.
+        """
+        p = self.model.par[i]
+        nt = self.n_tn
+        smooth = p.thermal_penumbra_shape == PenumbraShape.SMOOTH
+        s0 = solar_flux(t0, p.thermal_solar_flux, p.thermal_sunrise_time, p.thermal_penumbra_duration, smooth)
+        s1 = solar_flux(t0 + dt, p.thermal_solar_flux, p.thermal_sunrise_time, p.thermal_penumbra_duration, smooth)
+        n1 = hermite_d1(0.5, p.elem_length)
+        converged = 1
+        for e in range(self.n_elem):
+            base = node_base(e)
+            rp = ti.Vector([0.0, 0.0])
+            for k in ti.static(range(4)):
+                rp += n1[k] * ti.Vector([self.state.q[i, base + 2 * k], self.state.q[i, base + 2 * k + 1]])
+            rn = rp.norm()
+            cosv = ti.max(0.0, (-rp[1] * p.sun_ux + rp[0] * p.sun_uy) / rn)
+            for k in range(nt):
+                self.ws.tri_x[i, k] = self.ws.temp0[i, e, k]
+            it = 0
+            done = 0
+            while it < COLUMN_NEWTON_MAX_ITER and done == 0:
+                self.column_residual(i, e, dt, p.panel_absorptivity * s0 * cosv, p.panel_absorptivity * s1 * cosv)
+                thomas_solve_inplace(self.ws.tri_a, self.ws.tri_b, self.ws.tri_c, self.ws.tri_d, i, nt)
+                dmax = 0.0
+                for k in range(nt):
+                    self.ws.tri_x[i, k] += self.ws.tri_d[i, k]
+                    dmax = ti.max(dmax, ti.abs(self.ws.tri_d[i, k]))
+                it += 1
+                if dmax < COLUMN_NEWTON_TOL:
+                    done = 1
+            if done == 0:
+                converged = 0
+            for k in range(nt):
+                self.state.temp[i, e, k] = self.ws.tri_x[i, k]
+        return converged
+
+    @ti.func
+    def save_start(self, i):
+        """temp → temp0: the start of a thermal step (advance reads temp0)."""
+        for e in range(self.n_elem):
+            for k in range(self.n_tn):
+                self.ws.temp0[i, e, k] = self.state.temp[i, e, k]
+
+    @ti.func
+    def restore_start(self, i):
+        for e in range(self.n_elem):
+            for k in range(self.n_tn):
+                self.state.temp[i, e, k] = self.ws.temp0[i, e, k]
