@@ -101,9 +101,18 @@ class Statics:
             out_bad[i] = self.integrator.linear.solve(i)
 
     def static_solve(self, *, t_eval: float = 0.0, load_steps: int = 1, max_iter: int = 50,
-                     tol: float = 1e-12) -> None:
-        """Static equilibrium under the loads at ``t_eval``, applied in ``load_steps`` increments."""
+                     tol: float = 1e-12, require: bool = False) -> np.ndarray:
+        """Static equilibrium under the loads at ``t_eval``, applied in ``load_steps``
+        increments; returns which instances converged (n_active,) bool — the others are
+        FAILED with their reason. ``require``: raise RuntimeError unless all converged."""
         self._static_solve(self.n_active, float(t_eval), int(load_steps), int(max_iter), float(tol))
+        n = self.n_active
+        ok = self.state.status.to_numpy()[:n] != Status.FAILED
+        if require and not ok.all():
+            reasons = [FailReason(r).name.lower() for r in self.state.reason.to_numpy()[:n][~ok]]
+            raise RuntimeError(f"static solve: {int((~ok).sum())} of {n} instances did not converge ({reasons}); "
+                               f"{load_steps} load steps × {max_iter} iterations, tol {tol:g}")
+        return ok
 
     def thermal_only(self, t_end: float, dt: float) -> None:
         """Advance only the thermal columns to ``t_end`` with step ``dt`` (structure frozen)."""

@@ -36,7 +36,7 @@ def test_deformed_slope_changes_the_incidence():
     eng = get_engine([p])
     ig = eng.integrator
     ig.initialize()
-    eng.statics.static_solve(load_steps=5)
+    eng.statics.static_solve(load_steps=5, require=True)
     eng.statics.thermal_only(60.0, 1e-2)
     temp = eng.state.temp.to_numpy()[0]
     dt_elem = temp[:, -1] - temp[:, 0]

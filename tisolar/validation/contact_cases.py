@@ -118,7 +118,7 @@ def case_pin_static(ctx):
     for k in range(nodes):        # start with the pin touching the sleeve (+x side), 0.1 µm in
         q[0, 3 + 4 * k] += p.joint.clearance + 1e-7
     st.q.from_numpy(q)
-    eng.statics.static_solve(load_steps=1, max_iter=100)
+    eng.statics.static_solve(load_steps=1, max_iter=100, require=True)
     q = st.q.to_numpy()[0]
     d = math.hypot(q[3] - p.body.hinge_x, q[4] - p.body.hinge_y)
     k = p.joint.effective_stiffness

@@ -29,7 +29,7 @@ def _tip_static(p: InstanceParams, *, load_steps=1, t_eval=0.0):
     from ..engine import get_engine
     eng = get_engine([p])
     eng.integrator.initialize()
-    eng.statics.static_solve(t_eval=t_eval, load_steps=load_steps)
+    eng.statics.static_solve(t_eval=t_eval, load_steps=load_steps, require=True)
     q = eng.state.q.to_numpy()[0]
     tip = 3 + 4 * p.panel.elem_count
     return q[tip] - p.body.hinge_x, q[tip + 1] - p.body.hinge_y, q
@@ -119,7 +119,7 @@ def _free_floating_history(h: float, t_end: float, *, omega=0.02, load=40.0):
     eng = get_engine([bent])
     ig, st = eng.integrator, eng.state
     ig.initialize()
-    eng.statics.static_solve(load_steps=2)
+    eng.statics.static_solve(load_steps=2, max_iter=200, require=True)   # the first load step needs ~52 iterations
     free = free_floating_params(**{"integrator.dt": h})
     eng.model.load([free])
     q = st.q.to_numpy()
@@ -235,7 +235,7 @@ def case_thermal_steady(ctx) -> list[Record]:
     ig.initialize()
     eng.statics.thermal_only(40000.0, 5.0)           # ≫ the 160 s time constant of the mean temperature
     temp = eng.state.temp.to_numpy()[0, 0]
-    eng.statics.static_solve(load_steps=4)
+    eng.statics.static_solve(load_steps=4, require=True)
     length = p.panel.length
     tip_w = eng.state.q.to_numpy()[0][3 + 4 * p.panel.elem_count + 1] - p.body.hinge_y
     loads = section_thermal_loads(p.panel, ss.y, ss.temperature, p.thermal.initial_temperature)
