@@ -8,16 +8,17 @@ from ..enums import LinearSolver
 from ..kernels.ancf import ancf_element
 from ..kernels.layout import node_base
 from ..kernels.linalg import ROOT_SIZE, root_index
+from .part import Part
 
 __all__ = ["Assembly"]
 
 
 @ti.data_oriented
-class Assembly:
+class Assembly(Part):
     def __init__(self, model, state, ws, *, joint, hinge, controller):
-        self.model, self.state, self.ws = model, state, ws
+        super().__init__(model, state, ws)
         self.joint, self.hinge, self.controller = joint, hinge, controller
-        d = model.dims
+        d = self.dims
         self.n_elem, self.nq, self.ns = d.elem_count, d.q_count, d.system_size
 
     @ti.func

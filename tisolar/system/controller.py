@@ -4,14 +4,15 @@ import taichi as ti
 
 from ..enums import ReferenceKind
 from ..kernels.mechanisms import drive_force, rigid_maneuver
+from .part import Part
 
 __all__ = ["Controller"]
 
 
 @ti.data_oriented
-class Controller:
+class Controller(Part):
     def __init__(self, model, state, ws):
-        self.model, self.state, self.ws = model, state, ws
+        super().__init__(model, state, ws)
 
     @ti.func
     def reference(self, i, t):

@@ -3,14 +3,15 @@ and the BISTOP latch (eqs 2–4), one function for the assembly and the outputs.
 import taichi as ti
 
 from ..kernels.mechanisms import bistop_torque, deploy_angle, spring_torque
+from .part import Part
 
 __all__ = ["Hinge"]
 
 
 @ti.data_oriented
-class Hinge:
+class Hinge(Part):
     def __init__(self, model, state, ws):
-        self.model, self.state, self.ws = model, state, ws
+        super().__init__(model, state, ws)
 
     @ti.func
     def angle(self, i):

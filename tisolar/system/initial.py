@@ -5,15 +5,16 @@ import taichi as ti
 
 from ..enums import FailReason, Status
 from ..kernels.layout import node_base
+from .part import Part
 
 __all__ = ["InitialState"]
 
 
 @ti.data_oriented
-class InitialState:
+class InitialState(Part):
     def __init__(self, model, state, ws):
-        self.model, self.state, self.ws = model, state, ws
-        d = model.dims
+        super().__init__(model, state, ws)
+        d = self.dims
         self.n_elem, self.nq, self.n_tn, self.n_bins = d.elem_count, d.q_count, d.thermal_node_count, d.wear_bin_count
 
     @ti.func

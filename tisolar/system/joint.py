@@ -6,6 +6,7 @@ import taichi as ti
 from ..enums import JointKind
 from ..kernels.contact import contact_force_local, contact_kinematics
 from ..kernels.wear import archard_increment
+from .part import Part
 
 __all__ = ["Joint", "MODE_STEP", "MODE_INIT"]
 
@@ -14,13 +15,13 @@ MODE_INIT = 1   # consistent initial accelerations: unknowns (q̈, λ)
 
 
 @ti.data_oriented
-class Joint:
+class Joint(Part):
     """Rows nq, nq+1 (revolute: pin on the hinge point) and nq+2 (fixed: root slope along
     the body) of the Newton system, or the contact force of a clearance joint."""
 
     def __init__(self, model, state, ws):
-        self.model, self.state, self.ws = model, state, ws
-        d = model.dims
+        super().__init__(model, state, ws)
+        d = self.dims
         self.nq, self.n_bins = d.q_count, d.wear_bin_count
 
     # ------------------------------------------------------------ geometry

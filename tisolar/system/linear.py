@@ -5,15 +5,16 @@ import taichi as ti
 
 from ..enums import LinearSolver
 from ..kernels.linalg import bordered_tridiagonal_factor, bordered_tridiagonal_resolve, lu_solve_inplace
+from .part import Part
 
 __all__ = ["LinearSystem"]
 
 
 @ti.data_oriented
-class LinearSystem:
+class LinearSystem(Part):
     def __init__(self, model, state, ws):
-        self.model, self.state, self.ws = model, state, ws
-        d = model.dims
+        super().__init__(model, state, ws)
+        d = self.dims
         self.n_elem, self.nq, self.ns = d.elem_count, d.q_count, d.system_size
 
     @ti.func

@@ -9,6 +9,7 @@ from ..dims import METRIC_NAMES, OUTPUT_INDEX, OUTPUT_NAMES
 from ..enums import JointKind
 from ..kernels.ancf import GAUSS_W, GAUSS_XI, ancf_element_energy, hermite_values
 from ..kernels.layout import node_base
+from .part import Part
 
 __all__ = ["Recorder", "METRIC_SOURCES"]
 
@@ -36,11 +37,11 @@ _N_METRICS = len(METRIC_NAMES)
 
 
 @ti.data_oriented
-class Recorder:
+class Recorder(Part):
     def __init__(self, model, state, ws, *, thermal, joint, hinge, controller):
-        self.model, self.state, self.ws = model, state, ws
+        super().__init__(model, state, ws)
         self.thermal, self.joint, self.hinge, self.controller = thermal, joint, hinge, controller
-        d = model.dims
+        d = self.dims
         self.n_elem, self.n_tn, self.n_bins = d.elem_count, d.thermal_node_count, d.wear_bin_count
 
     @ti.func

@@ -7,6 +7,7 @@ from ..enums import PenumbraShape, ThermalMode
 from ..kernels.ancf import hermite_d1
 from ..kernels.layout import node_base
 from ..kernels.thermal import solar_flux, thomas_solve_inplace
+from .part import Part
 
 __all__ = ["ThermalColumns", "COLUMN_NEWTON_MAX_ITER", "COLUMN_NEWTON_TOL"]
 
@@ -17,12 +18,12 @@ COLUMN_NEWTON_TOL = 1e-10
 
 
 @ti.data_oriented
-class ThermalColumns:
+class ThermalColumns(Part):
     """One column of 2 face + core elements per panel element, bottom → top (State.temp)."""
 
     def __init__(self, model, state, ws):
-        self.model, self.state, self.ws = model, state, ws
-        d = model.dims
+        super().__init__(model, state, ws)
+        d = self.dims
         self.n_elem, self.n_tn = d.elem_count, d.thermal_node_count
 
     @ti.func
