@@ -3,6 +3,8 @@ the structured factorisation of the spacecraft's iteration matrix with its re-so
 
 import taichi as ti
 
+from .layout import node_base
+
 __all__ = ["lu_solve_inplace", "bordered_tridiagonal_factor", "bordered_tridiagonal_resolve", "root_index",
            "ROOT_SIZE"]
 
@@ -100,7 +102,7 @@ def bordered_tridiagonal_factor(a: ti.template(), piv: ti.template(), i: ti.i32,
     bad = 0
     for kk in range(n_elem):
         k = n_elem - kk
-        r0 = 3 + 4 * k      # rows/columns of node k
+        r0 = node_base(k)      # rows/columns of node k
         p0 = r0 - 4         # of node k − 1
         # D̃_k G_k = O_{k,k−1}
         for c in range(4):
@@ -189,7 +191,7 @@ def bordered_tridiagonal_resolve(a: ti.template(), b: ti.template(), piv: ti.tem
     (≈ 10³ flops for 8 elements)."""
     for kk in range(n_elem):
         k = n_elem - kk
-        r0 = 3 + 4 * k
+        r0 = node_base(k)
         p0 = r0 - 4
         for c in range(4):       # the block's row exchanges and L, in the order made
             pc = piv[i, 4 * (k - 1) + c]
@@ -231,7 +233,7 @@ def bordered_tridiagonal_resolve(a: ti.template(), b: ti.template(), piv: ti.tem
         b[i, kr] = s / a[i, kr, kr]
     # nodes root to tip: x_k = g_k − G_k x_{k−1}
     for k in range(1, n_elem + 1):
-        r0 = 3 + 4 * k
+        r0 = node_base(k)
         p0 = r0 - 4
         for r in range(4):
             s = b[i, r0 + r]

@@ -5,6 +5,7 @@ import math
 import numpy as np
 import taichi as ti
 
+from ..dims import Dims
 from ..kernels.contact import ln_normal_force
 from ..kernels.wear import archard_increment, hertz_line_contact
 from .records import Record
@@ -116,7 +117,7 @@ def case_pin_static(ctx):
     q = st.q.to_numpy()
     nodes = (eng.dims.q_count - 3) // 4
     for k in range(nodes):        # start with the pin touching the sleeve (+x side), 0.1 µm in
-        q[0, 3 + 4 * k] += p.joint.clearance + 1e-7
+        q[0, Dims.node_base(k)] += p.joint.clearance + 1e-7
     st.q.from_numpy(q)
     eng.statics.static_solve(load_steps=1, max_iter=100, require=True)
     q = st.q.to_numpy()[0]

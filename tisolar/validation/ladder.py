@@ -13,6 +13,7 @@ from typing import Callable
 
 import numpy as np
 
+from ..dims import Dims
 from ..params import InstanceParams, preset
 from ..files import write_text
 from ..thermal import steady_curvature
@@ -31,7 +32,7 @@ def _tip_static(p: InstanceParams, *, load_steps=1, t_eval=0.0):
     eng.integrator.initialize()
     eng.statics.static_solve(t_eval=t_eval, load_steps=load_steps, require=True)
     q = eng.state.q.to_numpy()[0]
-    tip = 3 + 4 * p.panel.elem_count
+    tip = Dims.node_base(p.panel.elem_count)
     return q[tip] - p.body.hinge_x, q[tip + 1] - p.body.hinge_y, q
 
 
@@ -127,7 +128,7 @@ def _free_floating_history(h: float, t_end: float, *, omega=0.02, load=40.0):
     nodes = (q.shape[1] - 3) // 4
     v[0, 2] = omega                                # rigid spin about the origin (body centre)
     for k in range(nodes):
-        b = 3 + 4 * k
+        b = Dims.node_base(k)
         v[0, b], v[0, b + 1] = -omega * q[0, b + 1], omega * q[0, b]
         v[0, b + 2], v[0, b + 3] = -omega * q[0, b + 3], omega * q[0, b + 2]
     st.v.from_numpy(v)
@@ -237,7 +238,7 @@ def case_thermal_steady(ctx) -> list[Record]:
     temp = eng.state.temp.to_numpy()[0, 0]
     eng.statics.static_solve(load_steps=4, require=True)
     length = p.panel.length
-    tip_w = eng.state.q.to_numpy()[0][3 + 4 * p.panel.elem_count + 1] - p.body.hinge_y
+    tip_w = eng.state.q.to_numpy()[0][Dims.node_base(p.panel.elem_count) + 1] - p.body.hinge_y
     loads = section_thermal_loads(p.panel, ss.y, ss.temperature, p.thermal.initial_temperature)
     kappa = loads.curvature
     # the free thermal state: Green strain ε_T (stretch √(1 + 2ε_T)) and curvature κ_T
@@ -321,7 +322,7 @@ def _plots(ctx: dict, out: Path) -> list[str]:
         q, p0, k = ctx["elastica"]
         fig, ax = figure(1, 1, size=(6, 3.2))
         nodes = (len(q) - 3) // 4
-        x = np.array([q[3 + 4 * j] for j in range(nodes)]) - p0.body.hinge_x
+        x = np.array([q[Dims.node_base(j)] for j in range(nodes)]) - p0.body.hinge_x
         y = np.array([q[4 + 4 * j] for j in range(nodes)]) - p0.body.hinge_y
         u, w = elastica_tip(k)
         ax[0, 0].plot(x, y, "o-", label="tisolar, 8 ANCF elements (nodes)")

@@ -1,0 +1,100 @@
+"""Statistics and sensitivity estimators against closed forms: Sobol indices of the Ishigami
+function, interval coverage on known distributions, samplers' stratification and
+discrepancy, seeds independent of chunking."""
+import math
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from tisolar.sampling import Uniform
+from tisolar.sensitivity import rank_correlations, saltelli_design, sobol_indices
+from tisolar.statistics import (convergence_counts, convergence_table, mean_interval, quantile_interval,
+                                wilson_interval)
+
+
+def ishigami(x1, x2, x3, a=7.0, b=0.1):
+    return np.sin(x1) + a * np.sin(x2) ** 2 + b * x3 ** 4 * np.sin(x1)
+
+
+def ishigami_indices(a=7.0, b=0.1):
+    """Closed forms (Ishigami & Homma 1990; Sobol & Levitan 1999)."""
+    v1 = 0.5 * (1 + b * math.pi ** 4 / 5) ** 2
+    v2 = a ** 2 / 8
+    v13 = b ** 2 * math.pi ** 8 * (1 / 18 - 1 / 50)
+    v = v1 + v2 + v13
+    return np.array([v1, v2, 0.0]) / v, np.array([v1 + v13, v2, v13]) / v
+
+
+def test_sobol_indices_of_the_ishigami_function():
+    dists = {f"x{k}": Uniform(-math.pi, math.pi) for k in (1, 2, 3)}
+    design = saltelli_design(dists, 2 ** 13, seed=4)
+    t = design.table
+    y = ishigami(t["x1"], t["x2"], t["x3"])
+    res = sobol_indices(design, y, n_boot=300, seed=1)
+    s1, st = ishigami_indices()
+    # S1 = 0.3139, 0.4424, 0; ST = 0.5576, 0.4424, 0.2437
+    assert np.allclose(res["S1"], s1, atol=0.02) and np.allclose(res["ST"], st, atol=0.02)
+    for k in range(3):
+        assert res["S1_low"][k] - 0.005 <= s1[k] <= res["S1_high"][k] + 0.005
+        assert res["ST_low"][k] - 0.005 <= st[k] <= res["ST_high"][k] + 0.005
+    assert (res["S1_high"] - res["S1_low"] < 0.1).all()
+    assert len(t) == 2 ** 13 * 5 and set(t["_block"]) == {"A", "B", "AB:x1", "AB:x2", "AB:x3"}
+
+
+def test_sobol_indices_drop_failed_rows():
+    dists = {"a": Uniform(0, 1), "b": Uniform(0, 1)}
+    design = saltelli_design(dists, 256, seed=0)
+    y = (2 * design.table["a"] + design.table["b"]).to_numpy().copy()
+    y[[3, 700]] = np.nan
+    res = sobol_indices(design, y, n_boot=50)
+    assert res["rows"].iloc[0] == 254
+    assert res["ST"].iloc[0] == pytest.approx(0.8, abs=0.05)      # 4/(4+1) for a linear model
+
+
+def test_rank_measures():
+    rng = np.random.default_rng(2)
+    t = pd.DataFrame({"a": rng.random(500), "b": rng.random(500), "c": rng.random(500)})
+    t["y"] = np.exp(3 * t["a"]) - t["b"] + 0.01 * rng.standard_normal(500)
+    r = rank_correlations(t, ["a", "b", "c"], "y").set_index("input")
+    assert r.loc["a", "spearman"] > 0.8 and r.loc["b", "spearman"] < -0.1 and abs(r.loc["c", "spearman"]) < 0.15
+    assert r.loc["a", "prcc"] > 0.95 and r.loc["b", "prcc"] < -0.7 and abs(r.loc["c", "prcc"]) < 0.15
+
+
+def test_interval_coverage_on_known_distributions():
+    rng = np.random.default_rng(7)
+    trials, n = 2000, 5
+    hit_t = hit_z = hit_q = 0
+    for _ in range(trials):
+        x = rng.normal(1.0, 2.0, n)
+        m, lo, hi = mean_interval(x)
+        hit_t += lo <= 1.0 <= hi
+        half_z = 1.96 * x.std(ddof=1) / math.sqrt(n)
+        hit_z += abs(x.mean() - 1.0) <= half_z
+        y = rng.exponential(1.0, 40)
+        _, qlo, qhi = quantile_interval(y, 0.5)
+        hit_q += qlo <= math.log(2) <= qhi
+    # Student-t holds its 95 % at n = 5; the fixed z = 1.96 covers only ~88 %
+    assert 0.93 < hit_t / trials < 0.97
+    assert hit_z / trials < 0.91
+    assert hit_q / trials >= 0.94          # distribution-free: at least the level
+    assert math.isnan(mean_interval([1.0])[1]) and math.isnan(quantile_interval([1.0, 2.0], 0.99)[2])
+
+
+def test_wilson_is_guarded_at_n_zero():
+    lo, hi = wilson_interval(np.array([0, 0, 3]), np.array([0, 10, 10]))
+    assert np.isnan(lo[0]) and np.isnan(hi[0])
+    assert lo[1] == 0 and 0.25 < hi[1] < 0.35 and lo[2] < 0.3 < hi[2]
+
+
+def test_convergence_table_narrows_with_n():
+    rng = np.random.default_rng(3)
+    s = pd.DataFrame({"instance": np.arange(1000), "status": "finished", "w": rng.lognormal(0, 0.5, 1000)})
+    s.loc[5, "status"] = "failed"
+    tab = convergence_table(s, ["w"], exceed={"w": 2.0})
+    assert convergence_counts(999) == [8, 16, 32, 64, 128, 256, 512, 999]
+    mean = tab[tab["statistic"] == "mean"].set_index("n")
+    assert list(mean.index) == convergence_counts(999)
+    assert mean.loc[999, "half_width_rel"] < mean.loc[64, "half_width_rel"] < mean.loc[8, "half_width_rel"]
+    assert mean.loc[999, "low"] < math.exp(0.125) < mean.loc[999, "high"]     # E = exp(σ²/2)
+    assert set(tab["statistic"]) == {"mean", "q05", "q50", "q95", "p_exceed"}
