@@ -8,7 +8,7 @@ from .params import InstanceParams, ParamError, instances_from_table, preset, pr
 from ._version import __version__
 
 __all__ = ["InstanceParams", "ParamError", "instances_from_table", "preset", "preset_names",
-           "simulate", "EnsembleStudy", "run_ensemble", "__version__"]
+           "simulate", "EnsembleStudy", "run_ensemble", "load", "__version__"]
 
 
 def __getattr__(name):
@@ -16,6 +16,9 @@ def __getattr__(name):
     if name == "simulate":
         from .runner import simulate
         return simulate
+    if name == "load":
+        from .loading import load
+        return load
     if name in ("EnsembleStudy", "run_ensemble"):
         from . import ensemble
         return getattr(ensemble, name)

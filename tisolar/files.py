@@ -11,7 +11,7 @@ from typing import Callable
 
 import pandas as pd
 
-__all__ = ["write_atomic", "write_csv", "write_text", "write_parquet", "read_parquet_metadata"]
+__all__ = ["write_atomic", "write_csv", "write_text", "write_parquet", "read_parquet_metadata", "read_parquet_units"]
 
 
 def _exclusive_temporary(path: Path) -> str:
@@ -60,7 +60,14 @@ def write_parquet(df: pd.DataFrame, path: str | os.PathLike, metadata: dict | No
     """Write ``df`` to ``path`` atomically (:func:`write_atomic`) with JSON metadata under b"tisolar"."""
     import pyarrow as pa
     import pyarrow.parquet as pq
+    from .units import describe
     table = pa.Table.from_pandas(df, preserve_index=False)
+    # every column's unit and meaning as Parquet field metadata
+    fields = []
+    for f in table.schema:
+        d = describe(f.name)
+        fields.append(f.with_metadata({b"unit": d[0].encode(), b"doc": d[1].encode()}) if d else f)
+    table = table.cast(pa.schema(fields, metadata=table.schema.metadata))
     meta = dict(table.schema.metadata or {})
     meta[b"tisolar"] = json.dumps(metadata or {}, default=str).encode()
     table = table.replace_schema_metadata(meta)
@@ -71,3 +78,9 @@ def read_parquet_metadata(path: str | os.PathLike) -> dict:
     import pyarrow.parquet as pq
     meta = pq.read_schema(path).metadata or {}
     return json.loads(meta.get(b"tisolar", b"{}"))
+
+
+def read_parquet_units(path: str | os.PathLike) -> dict[str, str]:
+    """Column → unit, from the Parquet field metadata tisolar writes."""
+    import pyarrow.parquet as pq
+    return {f.name: (f.metadata or {}).get(b"unit", b"").decode() for f in pq.read_schema(path)}

@@ -6,6 +6,7 @@ from pathlib import Path
 import numpy as np
 
 __all__ = ["save", "plot_overview", "plot_temperature", "plot_clearance", "plot_heatmap", "plot_scatter_bands",
+           "plot_convergence", "plot_sobol", "plot_input_scatter",
            "plot_distributions", "figure"]
 
 
@@ -156,4 +157,63 @@ def plot_distributions(summary, columns, path) -> Path:
         for a in axes[:, j]:
             a.grid(alpha=0.3)
             a.ticklabel_format(axis="x", style="sci", scilimits=(-2, 3))
+    return save(fig, path)
+
+
+def plot_convergence(table, path, *, labels: dict | None = None) -> Path:
+    """Running estimate and 95 % interval of each statistic against the sample count
+    (log axis), one panel per metric: does the estimate settle before n runs out?"""
+    metrics = list(dict.fromkeys(table["metric"]))
+    fig, axes = figure(1, len(metrics), size=(4.4, 3.4))
+    for ax, m in zip(axes[0], metrics):
+        d = table[table["metric"] == m]
+        for s in dict.fromkeys(d["statistic"]):
+            if s == "p_exceed":
+                continue
+            e = d[d["statistic"] == s]
+            l, = ax.plot(e["n"], e["estimate"], "o-", ms=3, lw=1.0, label=s)
+            ax.fill_between(e["n"], e["low"], e["high"], color=l.get_color(), alpha=0.2)
+        ax.set_xscale("log", base=2)
+        ax.set_xlabel("members used, n [-]")
+        ax.set_ylabel((labels or {}).get(m, m))
+        ax.set_title("estimate with its 95 % interval", fontsize=8)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7)
+    return save(fig, path)
+
+
+def plot_sobol(table, path, *, output_label: str) -> Path:
+    """First- and total-order Sobol indices with their bootstrap 95 % intervals, on [0, 1]."""
+    fig, axes = figure(1, 1, size=(6.0, 3.6))
+    ax = axes[0, 0]
+    x = np.arange(len(table))
+    for off, col, name in ((-0.18, "S1", "first order S_i"), (0.18, "ST", "total order S_Ti")):
+        v = table[col].to_numpy()
+        err = np.vstack([v - table[f"{col}_low"].to_numpy(), table[f"{col}_high"].to_numpy() - v])
+        ax.bar(x + off, v, width=0.34, yerr=np.clip(err, 0, None), capsize=3, label=name)
+    ax.set_xticks(x, table["input"], rotation=20, fontsize=8)
+    # indices lie in [0, 1], their estimates need not (small n): show [0, 1] and whatever
+    # falls outside it rather than clip it away
+    lows = np.nan_to_num(table[["S1_low", "ST_low"]].to_numpy(), nan=0.0)
+    highs = np.nan_to_num(table[["S1_high", "ST_high"]].to_numpy(), nan=1.0)
+    ax.set_ylim(min(-0.05, float(lows.min()) - 0.05), max(1.05, float(highs.max()) + 0.05))
+    ax.axhline(0.0, color="k", lw=0.6)
+    ax.axhline(1.0, color="k", lw=0.6, ls=":")
+    ax.set_ylabel("Sobol index [-]")
+    ax.set_title(f"sensitivity of {output_label} (bars: bootstrap 95 % intervals)", fontsize=9)
+    ax.grid(alpha=0.3, axis="y")
+    ax.legend(fontsize=8)
+    return save(fig, path)
+
+
+def plot_input_scatter(summary, inputs, output: str, path, *, output_label: str, input_labels=None) -> Path:
+    """The output against each sampled input (finished members)."""
+    ok = summary[summary["status"] == "finished"]
+    fig, axes = figure(1, len(inputs), size=(3.4, 3.0))
+    for ax, k in zip(axes[0], inputs):
+        ax.scatter(ok[k], ok[output], s=5, alpha=0.4)
+        ax.set_xlabel((input_labels or {}).get(k, k))
+        ax.grid(alpha=0.3)
+        ax.ticklabel_format(axis="both", style="sci", scilimits=(-2, 3))
+    axes[0, 0].set_ylabel(output_label)
     return save(fig, path)

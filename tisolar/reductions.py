@@ -13,6 +13,7 @@ def write_study_reductions(spec, res, out: Path) -> list[Path]:
     """Maps, Monte Carlo tables and their plots for a finished study."""
     from .plotting import plot_distributions, plot_heatmap, plot_scatter_bands
     from .tables import group_stats, mc_statistics, stability_map, wear_map
+    from .units import axis_label
     files = []
     s = res.summary
     if "wear" in spec.maps:
@@ -23,8 +24,8 @@ def write_study_reductions(spec, res, out: Path) -> list[Path]:
         files.append(write_csv(wm, out / "wear_map.csv"))
         if m.get("y"):
             files.append(plot_heatmap(wm, m["x"], m["y"], "mean", out / "wear_map.png",
-                                      label=f"mean {value} [m]", title="wear map"))
-        files.append(plot_scatter_bands(s, m["x"], value, out / "wear_vs_x.png", label=f"{value} [m]"))
+                                      label=f"mean {axis_label(value)}", title="wear map"))
+        files.append(plot_scatter_bands(s, m["x"], value, out / "wear_vs_x.png", label=axis_label(value)))
     if "stability" in spec.maps:
         m = spec.maps["stability"]
         sm = stability_map(s, m["x"], m["y"])
@@ -44,4 +45,56 @@ def write_study_reductions(spec, res, out: Path) -> list[Path]:
         st = mc_statistics(s, cols, spec.mc.get("exceed"))
         files.append(write_csv(st, out / "mc_statistics.csv"))
         files.append(plot_distributions(s, cols, out / "mc_distributions.png"))
+        files += _convergence(s, cols, spec.mc.get("exceed"), out)
+    if spec.sampled:
+        files += _rank_measures(s, spec.sampled, list(spec.mc.get("columns", [])) or list(
+            spec.sensitivity.get("outputs", [])), out)
+    if spec.sensitivity:
+        files += _sobol(s, spec.sensitivity, out)
+    return files
+
+
+def _convergence(s, cols, exceed, out: Path) -> list[Path]:
+    """Every statistic's running estimate and interval with the sample count: was n enough?"""
+    from .plotting import plot_convergence
+    from .statistics import convergence_table
+    from .units import axis_label
+    tab = convergence_table(s, cols, exceed=exceed)
+    return [write_csv(tab, out / "mc_convergence.csv"),
+            plot_convergence(tab, out / "mc_convergence.png", labels={c: axis_label(c) for c in cols})]
+
+
+def _rank_measures(s, inputs, outputs, out: Path) -> list[Path]:
+    """Spearman's ρ and PRCC of each output with each sampled input."""
+    import pandas as pd
+
+    from .sensitivity import rank_correlations
+    ok = s[s["status"] == "finished"]
+    inputs = [k for k in inputs if k in ok.columns]
+    if not inputs or not outputs or len(ok) < 4:
+        return []
+    tab = pd.concat([rank_correlations(ok, inputs, o).assign(output=o) for o in outputs], ignore_index=True)
+    return [write_csv(tab[["output", "input", "spearman", "prcc", "rows"]], out / "rank_correlations.csv")]
+
+
+def _sobol(s, sens: dict, out: Path) -> list[Path]:
+    """Sobol indices of each output with bootstrap intervals, their plot, and the scatter of
+    the output against each input."""
+    import pandas as pd
+
+    from .plotting import plot_input_scatter, plot_sobol
+    from .sensitivity import sobol_indices
+    from .units import axis_label
+    design = sens["design"]
+    files, tabs = [], []
+    ordered = s.sort_values("instance")
+    for o in sens["outputs"]:
+        y = ordered[o].where(ordered["status"] == "finished").to_numpy(float)
+        tab = sobol_indices(design, y).assign(output=o)
+        tabs.append(tab)
+        files.append(plot_sobol(tab, out / f"sobol_{o}.png", output_label=axis_label(o)))
+        files.append(plot_input_scatter(ordered, design.inputs, o, out / f"scatter_{o}.png",
+                                        output_label=axis_label(o),
+                                        input_labels={k: axis_label(k) for k in design.inputs}))
+    files.insert(0, write_csv(pd.concat(tabs, ignore_index=True), out / "sobol_indices.csv"))
     return files

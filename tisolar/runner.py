@@ -124,8 +124,8 @@ def simulate(params: "InstanceParams | Sequence[InstanceParams] | pd.DataFrame",
     rec = np.where(_channel_available(eng.model)[:, None, :], rec, np.nan)
     ts = _timeseries(rec, times)
     summary = _summary(eng, params, labels, rec, ts, t_end)
-    from ._version import __version__
-    meta = dict(version=__version__, t_end=t_end, output_dt=output_dt, arch=arch, instance_count=n)
+    from .provenance import provenance
+    meta = dict(provenance(arch=arch), t_end=t_end, output_dt=output_dt, instance_count=n)
     return SimulationResult(summary=summary, timeseries=ts, wear_profiles=_wear_profiles(eng),
                             wall_time=wall, compile_time=compile_time, metadata=meta)
 

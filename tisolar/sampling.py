@@ -12,8 +12,8 @@ from typing import Mapping, Sequence
 import numpy as np
 import pandas as pd
 
-__all__ = ["Uniform", "Normal", "TruncNormal", "LogNormal", "distribution_from_dict", "grid",
-           "monte_carlo", "latin_hypercube"]
+__all__ = ["Uniform", "Normal", "TruncNormal", "LogNormal", "ScipyDistribution", "distribution_from_dict",
+           "grid", "monte_carlo", "latin_hypercube", "sample", "SAMPLERS"]
 
 
 @dataclass(frozen=True)
@@ -64,11 +64,52 @@ _KINDS = {"uniform": (Uniform, ("lo", "hi")), "normal": (Normal, ("mean", "std")
           "lognormal": (LogNormal, ("median", "sigma"))}
 
 
+@dataclass(frozen=True)
+class ScipyDistribution:
+    """Any continuous distribution of ``scipy.stats`` by name, with its shape, ``loc`` and
+    ``scale`` parameters as keywords (``dist = "beta"``, ``a = 2``, ``b = 5``)."""
+    name: str
+    params: tuple
+
+    def frozen(self):
+        from scipy import stats
+        return getattr(stats, self.name)(**dict(self.params))
+
+    def ppf(self, u):
+        return self.frozen().ppf(u)
+
+
+def _scipy_distribution(name: str, kind: str, spec: Mapping) -> ScipyDistribution:
+    from scipy import stats
+    gen = getattr(stats, kind, None)
+    if not isinstance(gen, stats.rv_continuous):
+        raise ValueError(f"sample.{name}.dist = {kind!r} is invalid: allowed {', '.join(_KINDS)} or the name of a "
+                         "continuous scipy.stats distribution (e.g. 'beta', 'gamma', 'weibull_min')")
+    params = {k: float(v) for k, v in spec.items() if k != "dist"}
+    allowed = set((gen.shapes or "").replace(" ", "").split(",")) - {""} | {"loc", "scale"}
+    extra = sorted(set(params) - allowed)
+    missing = sorted(set((gen.shapes or "").replace(" ", "").split(",")) - {""} - set(params))
+    if extra or missing:
+        raise ValueError(f"sample.{name} (scipy.stats.{kind}): unknown keys {extra}, missing {missing}; "
+                         f"its parameters are {', '.join(sorted(allowed))}")
+    d = ScipyDistribution(kind, tuple(sorted(params.items())))
+    try:
+        ok = np.all(np.isfinite(d.ppf([0.25, 0.5, 0.75])))
+    except (TypeError, ValueError) as e:
+        raise ValueError(f"sample.{name} (scipy.stats.{kind}): {e}") from None
+    if not ok:
+        raise ValueError(f"sample.{name} (scipy.stats.{kind}): parameters {params} give no finite quantiles")
+    return d
+
+
 def distribution_from_dict(name: str, spec: Mapping) -> object:
-    """``{"dist": "truncnormal", "mean": …, …}`` → distribution; errors name the parameter."""
+    """``{"dist": "truncnormal", "mean": …, …}`` → distribution; errors name the parameter.
+    Any other ``dist`` is looked up in ``scipy.stats`` by name."""
     kind = spec.get("dist")
+    if not isinstance(kind, str):
+        raise ValueError(f"sample.{name}.dist = {kind!r} is invalid: a distribution name is required")
     if kind not in _KINDS:
-        raise ValueError(f"sample.{name}.dist = {kind!r} is invalid: allowed {', '.join(_KINDS)}")
+        return _scipy_distribution(name, kind, spec)
     cls, fields = _KINDS[kind]
     extra = set(spec) - set(fields) - {"dist"}
     missing = [f for f in fields if f not in spec]
@@ -108,3 +149,50 @@ def latin_hypercube(dists: Mapping[str, object], n: int, seed: int) -> pd.DataFr
     return pd.DataFrame(cols)
 
 
+SAMPLERS = ("lhs", "mc", "sobol", "halton", "lhs-maximin", "lhs-cd")
+"""Sample designs: ``lhs`` (one draw per stratum, strata permuted independently), ``mc``
+(independent draws), and from ``scipy.stats.qmc``: ``sobol`` (scrambled; n a power of two
+keeps its balance), ``halton`` (scrambled), ``lhs-cd`` (LHS improved by random
+coordinate-descent on the centred discrepancy), ``lhs-maximin`` (LHS optimised for the
+smallest pairwise distance)."""
+
+
+def sample(method: str, dists: Mapping[str, object], n: int, seed: int) -> pd.DataFrame:
+    """n rows from the named design; every row is fixed by the seed alone (so the table,
+    hence the results, do not depend on chunking or on the number of workers)."""
+    if method == "lhs":
+        return latin_hypercube(dists, n, seed)
+    if method == "mc":
+        return monte_carlo(dists, n, seed)
+    from scipy.stats import qmc
+    d = len(dists)
+    if method == "sobol":
+        import warnings
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", UserWarning)      # "n not a power of 2": allowed, documented
+            u = qmc.Sobol(d, scramble=True, seed=seed).random(n)
+    elif method == "halton":
+        u = qmc.Halton(d, scramble=True, seed=seed).random(n)
+    elif method in ("lhs-cd", "lhs-maximin"):
+        opt = "random-cd" if method == "lhs-cd" else None
+        eng = qmc.LatinHypercube(d, seed=seed, optimization=opt)
+        u = eng.random(n)
+        if method == "lhs-maximin":
+            u = _maximin(u, d, n, seed)
+    else:
+        raise ValueError(f"sample method = {method!r} is invalid: allowed {', '.join(SAMPLERS)}")
+    return pd.DataFrame({k: np.asarray(dist.ppf(u[:, j]), float) for j, (k, dist) in enumerate(dists.items())})
+
+
+def _maximin(u, d, n, seed, tries: int = 20):
+    """The LHS of ``tries`` seeded candidates with the largest smallest pairwise distance."""
+    from scipy.spatial.distance import pdist
+    from scipy.stats import qmc
+    best, score = u, pdist(u).min() if n > 1 else 0.0
+    rng = np.random.default_rng(seed)
+    for _ in range(tries - 1):
+        c = qmc.LatinHypercube(d, seed=rng).random(n)
+        sc = pdist(c).min() if n > 1 else 0.0
+        if sc > score:
+            best, score = c, sc
+    return best

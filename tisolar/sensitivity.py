@@ -72,6 +72,9 @@ def saltelli_design(dists: Mapping[str, object], n: int, seed: int) -> SaltelliD
 
 def _indices(f_a, f_b, f_ab):
     var = np.var(np.concatenate([f_a, f_b]), ddof=1)
+    if not var > 0:
+        # a constant output (e.g. no contact yet, no wear): no variance to apportion
+        return np.full(len(f_ab), np.nan), np.full(len(f_ab), np.nan)
     s1 = np.mean(f_b[None, :] * (f_ab - f_a[None, :]), axis=1) / var
     st = 0.5 * np.mean((f_a[None, :] - f_ab) ** 2, axis=1) / var
     return s1, st

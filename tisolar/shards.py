@@ -229,7 +229,9 @@ def plan_study(study: EnsembleStudy, out_dir=None, resume: bool = False, *, limi
     check_job(study_estimate(study), limits, what=f"study {study.name!r}")
     study.validate()
     fp = study.fingerprint()
-    meta = dict(study=study.name, fingerprint=fp, version=__version__, seed=study.seed, t_end=study.t_end,
+    from .provenance import provenance
+    meta = dict(provenance(arch=study.arch), study=study.name, fingerprint=fp, version=__version__, seed=study.seed,
+                t_end=study.t_end,
                 base=str(study.base), overrides=study.overrides, chunk_size=study.chunk_size,
                 study_file=study.source, instance_count=n)
     out = Path(out_dir) if out_dir is not None else None

@@ -78,8 +78,9 @@ def wilson_interval(successes, n, level: float = 0.95):
         den = 1 + z * z / safe
         centre = (p + z * z / (2 * safe)) / den
         half = z * np.sqrt(p * (1 - p) / safe + z * z / (4 * safe * safe)) / den
-        lo = np.where(n > 0, np.clip(centre - half, 0.0, 1.0), np.nan)
-        hi = np.where(n > 0, np.clip(centre + half, 0.0, 1.0), np.nan)
+        # exact ends: no successes → 0, all successes → 1 (round-off would leave ±1e-17)
+        lo = np.where(n > 0, np.where(k == 0, 0.0, np.clip(centre - half, 0.0, 1.0)), np.nan)
+        hi = np.where(n > 0, np.where(k == n, 1.0, np.clip(centre + half, 0.0, 1.0)), np.nan)
     return lo, hi
 
 

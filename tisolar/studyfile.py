@@ -16,7 +16,8 @@ from pathlib import Path
 
 from .shards import check_study_settings, study_summary_columns
 from .study import EnsembleStudy
-from .sampling import distribution_from_dict, grid, latin_hypercube, monte_carlo
+from .sampling import SAMPLERS, distribution_from_dict, grid
+from .sampling import sample as draw_sample
 
 __all__ = ["StudyFileError", "StudySpec", "load_study"]
 
@@ -26,8 +27,10 @@ class StudyFileError(ValueError):
 
 
 _TOP = {"name", "arch", "base", "t_end", "output_dt", "chunk_size", "seed", "settle_time",
-        "attitude_threshold", "settle_by", "overrides", "grid", "sample", "outputs", "maps", "mc", "quick"}
-_TABLES = {"sample": {"method", "n", "dists"}, "outputs": {"timeseries", "timeseries_dt"},
+        "attitude_threshold", "settle_by", "overrides", "grid", "sample", "table", "sensitivity", "outputs",
+        "maps", "mc", "quick"}
+_TABLES = {"sample": {"method", "n", "dists"}, "sensitivity": {"method", "n", "dists", "outputs"},
+           "outputs": {"timeseries", "timeseries_dt"},
            "maps": {"wear", "stability"}, "mc": {"columns", "exceed"}}
 _MAP_KEYS = {"x", "y", "value"}
 
@@ -38,6 +41,10 @@ class StudySpec:
     study: EnsembleStudy
     maps: dict = field(default_factory=dict)
     mc: dict = field(default_factory=dict)
+    sensitivity: dict = field(default_factory=dict)
+    """``design`` (:class:`tisolar.sensitivity.SaltelliDesign`) and ``outputs`` of a [sensitivity] study."""
+    sampled: list = field(default_factory=list)
+    """The inputs drawn from distributions ([sample] or [sensitivity]): the rank measures' inputs."""
 
 
 def _check_keys(where: str, d: dict, allowed: set):
@@ -50,7 +57,7 @@ def _check_keys(where: str, d: dict, allowed: set):
 def _merge(full: dict, quick: dict) -> dict:
     out = dict(full)
     for k, v in quick.items():
-        if isinstance(v, dict) and isinstance(out.get(k), dict) and k not in ("grid", "sample"):
+        if isinstance(v, dict) and isinstance(out.get(k), dict) and k not in ("grid", "sample", "sensitivity"):
             out[k] = _merge(out[k], v)
         else:
             out[k] = v
@@ -205,19 +212,53 @@ def load_study(path, *, quick: bool = False, limits=None, overrides=None, n: int
             raise StudyFileError(f"{where} [grid] {k}: a non-empty list of values is required")
         grid_axes[k] = [_param_value(f"{where} [grid] {k}[{i}]", x) for i, x in enumerate(v)]
     rows = math.prod(len(v) for v in grid_axes.values()) if grid_axes else 1
-    sample = cfg.get("sample")
-    if sample:
-        method = sample.get("method", "lhs")
-        if method not in ("lhs", "mc"):
-            raise StudyFileError(f"{where} [sample] method = {method!r} is invalid: allowed 'lhs', 'mc'")
-        n_s = sample.get("n") if n is None else n
-        if isinstance(n_s, bool) or not isinstance(n_s, int) or n_s < 1:
-            raise StudyFileError(f"{where} [sample] n = {n_s!r} is invalid: a positive integer is required")
-        rows *= n_s
+    sample, sens = cfg.get("sample"), cfg.get("sensitivity")
+    file_table = None
+    if "table" in cfg:
+        file_table = _read_table(path, _string(f"{where}: table", cfg["table"]), where)
+        if grid_axes or sample or sens:
+            raise StudyFileError(f"{where}: table = … is the whole parameter table; it cannot be combined "
+                                 "with [grid], [sample] or [sensitivity]")
+        rows = len(file_table)
+    if sample and sens:
+        raise StudyFileError(f"{where}: [sample] and [sensitivity] are two designs; give one")
+    if sens and grid_axes:
+        raise StudyFileError(f"{where}: a [sensitivity] design cannot be crossed with a [grid]")
+    design_cfg = sample or sens
+    if design_cfg:
+        label = "sample" if sample else "sensitivity"
+        method = design_cfg.get("method", "lhs" if sample else "sobol")
+        allowed = SAMPLERS if sample else ("sobol",)
+        if method not in allowed:
+            raise StudyFileError(f"{where} [{label}] method = {method!r} is invalid: allowed "
+                                 + ", ".join(map(repr, allowed)))
+        n_s = design_cfg.get("n") if n is None else n
+        if isinstance(n_s, bool) or not isinstance(n_s, int) or n_s < (1 if sample else 2):
+            raise StudyFileError(f"{where} [{label}] n = {n_s!r} is invalid: a positive integer is required")
+        if method == "lhs-maximin" and n_s > 2000:
+            raise StudyFileError(f"{where} [sample] method = 'lhs-maximin' is for n <= 2000 (it compares all "
+                                 "pairs); use 'lhs-cd' for larger samples")
+        dists = {}
+        for k, v in _table(f"{where} [{label}.dists]", design_cfg.get("dists", {})).items():
+            spec = _table(f"{where} [{label}.dists.{k}]", v)
+            spec = {kk: (vv if kk == "dist" else _number(f"{where} [{label}.dists.{k}] {kk}", vv))
+                    for kk, vv in spec.items()}
+            try:
+                dists[k] = distribution_from_dict(k, spec)
+            except ValueError as e:
+                raise StudyFileError(f"{where}: {e}") from None
+        if not dists:
+            raise StudyFileError(f"{where} [{label}]: no [{label}.dists.<parameter>] given")
+        rows *= n_s * (len(dists) + 2 if sens else 1)
     elif n is not None:
-        raise StudyFileError(f"{where}: --n needs a [sample] table")
-    if not grid_axes and not sample:
-        raise StudyFileError(f"{where}: give a [grid] or a [sample] table")
+        raise StudyFileError(f"{where}: --n needs a [sample] or [sensitivity] table")
+    if not grid_axes and not design_cfg and file_table is None:
+        raise StudyFileError(f"{where}: give a [grid], a [sample], a [sensitivity] table or table = \"file\"")
+    sens_outputs = []
+    if sens:
+        sens_outputs = sens.get("outputs", ["max_wear_depth"])
+        if not isinstance(sens_outputs, list) or not sens_outputs or not all(isinstance(c, str) for c in sens_outputs):
+            raise StudyFileError(f"{where} [sensitivity] outputs = {sens_outputs!r} is invalid: a list of summary columns")
     try:
         est = estimate_job(instances=rows, batch=min(chunk_size, rows), t_end=t_end, output_dt=output_dt,
                            output_count=_output_count(), kept_channels=len(ts_cols or []), kept_dt=ts_dt)
@@ -225,21 +266,17 @@ def load_study(path, *, quick: bool = False, limits=None, overrides=None, n: int
     except LimitError as e:
         raise StudyFileError(str(e)) from None
     tables = []
+    design = None
+    if file_table is not None:
+        tables.append(file_table)
     if grid_axes:
         tables.append(grid(grid_axes))
     if sample:
-        dists = {}
-        for k, v in _table(f"{where} [sample.dists]", sample.get("dists", {})).items():
-            spec = _table(f"{where} [sample.dists.{k}]", v)
-            spec = {kk: (vv if kk == "dist" else _number(f"{where} [sample.dists.{k}] {kk}", vv))
-                    for kk, vv in spec.items()}
-            try:
-                dists[k] = distribution_from_dict(k, spec)
-            except ValueError as e:
-                raise StudyFileError(f"{where}: {e}") from None
-        if not dists:
-            raise StudyFileError(f"{where} [sample]: no [sample.dists.<parameter>] given")
-        tables.append((latin_hypercube if method == "lhs" else monte_carlo)(dists, n_s, seed))
+        tables.append(draw_sample(method, dists, n_s, seed))
+    if sens:
+        from .sensitivity import saltelli_design
+        design = saltelli_design(dists, n_s, seed)
+        tables.append(design.table[design.inputs].copy())
     table = tables[0]
     if len(tables) == 2:
         table = tables[0].merge(tables[1], how="cross")
@@ -259,16 +296,40 @@ def load_study(path, *, quick: bool = False, limits=None, overrides=None, n: int
             if k in spec and spec[k] not in known:
                 raise StudyFileError(f"{where} [maps.{m}] {k} = {spec[k]!r}: not a column of the summary"
                                      + _close(spec[k], known))
-    for c in list(mc.get("columns", [])) + list(mc.get("exceed", {})):
+    for c in list(mc.get("columns", [])) + list(mc.get("exceed", {})) + sens_outputs:
         if c not in known:
             raise StudyFileError(f"{where} [mc]: {c!r} is not a column of the summary" + _close(c, known))
-    return StudySpec(study=study, maps=maps, mc=mc)
+    sensitivity = dict(design=design, outputs=sens_outputs) if design is not None else {}
+    return StudySpec(study=study, maps=maps, mc=mc, sensitivity=sensitivity,
+                     sampled=list(dists) if design_cfg else [])
 
 
 def _close(name: str, known) -> str:
     import difflib
     close = difflib.get_close_matches(name, sorted(known), n=3)
     return f"; did you mean {', '.join(close)}?" if close else ""
+
+
+def _read_table(path: Path, name: str, where: str):
+    """A parameter table from CSV or Parquet, relative to the study file."""
+    import pandas as pd
+    f = (path.parent / name) if not Path(name).is_absolute() else Path(name)
+    if not f.is_file():
+        raise StudyFileError(f"{where}: table = {name!r}: no such file ({f})")
+    try:
+        if f.suffix.lower() == ".csv":
+            t = pd.read_csv(f)
+        elif f.suffix.lower() in (".parquet", ".pq"):
+            t = pd.read_parquet(f)
+        else:
+            raise StudyFileError(f"{where}: table = {name!r}: a .csv or .parquet file is required")
+    except StudyFileError:
+        raise
+    except Exception as e:          # noqa: BLE001 - whatever the reader raises, say which file
+        raise StudyFileError(f"{where}: table = {name!r}: cannot read it ({type(e).__name__}: {e})") from None
+    if len(t) == 0:
+        raise StudyFileError(f"{where}: table = {name!r} has no rows")
+    return t
 
 
 def _output_count() -> int:

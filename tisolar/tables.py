@@ -2,7 +2,6 @@
 Monte Carlo statistics with confidence intervals."""
 from __future__ import annotations
 
-import math
 from typing import Mapping, Sequence
 
 import numpy as np
@@ -52,14 +51,12 @@ def instance_metrics(ts: pd.DataFrame, *, settle_time: float, attitude_threshold
 
 
 def wilson_interval(successes, n, z: float = 1.96):
-    """Wilson score interval of a binomial proportion (vectorised): (low, high)."""
-    successes = np.asarray(successes, float)
-    n = np.asarray(n, float)
-    p = np.where(n > 0, successes / np.maximum(n, 1), np.nan)
-    den = 1 + z * z / n
-    centre = (p + z * z / (2 * n)) / den
-    half = z * np.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / den
-    return np.clip(centre - half, 0.0, 1.0), np.clip(centre + half, 0.0, 1.0)
+    """Wilson score interval of a binomial proportion (vectorised): (low, high); NaN where n = 0
+    (:func:`tisolar.statistics.wilson_interval` at the level of ``z``)."""
+    from scipy import stats
+
+    from .statistics import wilson_interval as wilson
+    return wilson(successes, n, level=2 * stats.norm.cdf(z) - 1)
 
 
 def group_stats(summary: pd.DataFrame, by: Sequence[str], value: str,
@@ -94,23 +91,25 @@ def stability_map(summary: pd.DataFrame, x: str, y: str, settled: str = "settled
 
 def mc_statistics(summary: pd.DataFrame, columns: Sequence[str],
                   exceed: Mapping[str, float] | None = None,
-                  quantiles: Sequence[float] = (0.05, 0.5, 0.95)) -> pd.DataFrame:
-    """Monte Carlo statistics per metric: mean (with a 95 % normal CI), std, quantiles and
-    P(metric > threshold) with its Wilson 95 % interval."""
+                  quantiles: Sequence[float] = (0.05, 0.5, 0.95), level: float = 0.95) -> pd.DataFrame:
+    """Monte Carlo statistics per metric: the mean with its Student-t interval
+    (``mean_low``, ``mean_high``; ``mean_ci_half`` its half width), the std, quantiles with
+    distribution-free intervals (``qNN_low``, ``qNN_high``: NaN where n is too small to give
+    one) and P(metric > threshold) with its Wilson interval (NaN for n = 0)."""
+    from .statistics import mean_interval, quantile_interval, statistic
     ok = summary[summary["status"] == "finished"]
     rows = []
     for c in columns:
-        v = ok[c].dropna().to_numpy()
+        v = ok[c].dropna().to_numpy(float)
         n = len(v)
-        row = dict(metric=c, count=n, mean=v.mean() if n else np.nan,
-                   std=v.std(ddof=1) if n > 1 else np.nan)
-        row["mean_ci_half"] = 1.96 * row["std"] / math.sqrt(n) if n > 1 else np.nan
+        m, lo, hi = mean_interval(v, level)
+        row = dict(metric=c, count=n, mean=m, mean_low=lo, mean_high=hi,
+                   mean_ci_half=(hi - lo) / 2 if n > 1 else np.nan, std=v.std(ddof=1) if n > 1 else np.nan)
         for q in quantiles:
-            row[f"q{int(round(q * 100)):02d}"] = np.quantile(v, q) if n else np.nan
+            key = f"q{int(round(q * 100)):02d}"
+            row[key], row[f"{key}_low"], row[f"{key}_high"] = quantile_interval(v, q, level)
         if exceed and c in exceed:
-            k = int(np.sum(v > exceed[c]))
-            lo, hi = wilson_interval(k, n)
-            row.update(threshold=exceed[c], p_exceed=k / n if n else np.nan,
-                       p_exceed_lo=float(lo), p_exceed_hi=float(hi))
+            p, plo, phi = statistic(v, "p_exceed", level=level, threshold=exceed[c])
+            row.update(threshold=exceed[c], p_exceed=p, p_exceed_lo=plo, p_exceed_hi=phi)
         rows.append(row)
     return pd.DataFrame(rows)

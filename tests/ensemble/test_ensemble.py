@@ -53,7 +53,7 @@ def test_study_files_reject_unknown_keys(tmp_path):
                         ("[sample]\nn=4\n[sample.dists.clearance]\ndist='gauss'", "dist = 'gauss' is invalid"),
                         ("[grid]\npreload_angel=[1.0]", "preload_angel"),
                         ("[grid]\nclearance=[-1e-4]", r"joint\.clearance = -0\.0001"),
-                        ("t_end = 1.0", "give a \\[grid\\] or a \\[sample\\]")]:
+                        ("t_end = 1.0", "give a \\[grid\\], a \\[sample\\]")]:
         f = tmp_path / "s.toml"
         f.write_text(text)
         with pytest.raises(StudyFileError, match=match):

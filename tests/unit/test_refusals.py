@@ -38,7 +38,7 @@ CLI_CASES = [
     (["validate", "--only", "bogus"], "--only 'bogus'"),
     (["ensemble", "STUDY", "--workers", "0", "--scheduler", "dask"], "--workers"),
     (["ensemble", "STUDY", "--workers", "2"], "need --scheduler dask"),
-    (["ensemble", "STUDY", "--n", "4"], "--n needs a [sample] table"),
+    (["ensemble", "STUDY", "--n", "4"], "--n needs a [sample] or [sensitivity] table"),
     (["ensemble", "STUDY", "--seed", "-1"], "--seed"),
     (["ensemble", "STUDY", "--quick"], "no [quick] table"),
     (["ensemble", "STUDY", "--set", "spring.preload_angle=1/0"], "division by zero"),
@@ -74,7 +74,7 @@ STUDY_CASES = [
     ("[sample]\nn = 4\n[sample.dists.clearance]\ndist = 'gauss'\n", "dist = 'gauss' is invalid"),
     ("[sample]\nn = 0\n[sample.dists.clearance]\ndist = 'uniform'\nlo = 1e-4\nhi = 2e-4\n", "n = 0 is invalid"),
     ("[sample]\nn = true\n[sample.dists.clearance]\ndist = 'uniform'\nlo = 1e-4\nhi = 2e-4\n", "n = True"),
-    ("[sample]\nmethod = 'sobol'\nn = 4\n", "method = 'sobol' is invalid"),
+    ("[sample]\nmethod = 'sobolev'\nn = 4\n", "method = 'sobolev' is invalid"),
     ("[grid]\npreload_angle = [nan, 1.5]\n", "preload_angle[0] = nan"),
     ("[grid]\npreload_angle = []\n", "non-empty list"),
     ("[grid]\nspring.preload_angle = [1.5]\n", "must be quoted"),
@@ -86,7 +86,7 @@ STUDY_CASES = [
      "10,000,000 instances"),
     ("t_end = 1e9\n" + GRID, "GiB of memory per batch"),
     ("nme = 'x'\n" + GRID, "unknown key(s) 'nme'"),
-    ("t_end = 1.0\n", "give a [grid] or a [sample]"),
+    ("t_end = 1.0\n", "give a [grid], a [sample]"),
     ("[grid\n", "s.toml"),
 ]
 
@@ -100,8 +100,9 @@ def no_simulation(monkeypatch):
     def forbidden(*a, **k):
         raise AssertionError("a refused input reached the simulation")
     monkeypatch.setattr(tisolar.engine, "get_engine", forbidden)
-    monkeypatch.setattr(tisolar.studyfile, "latin_hypercube", forbidden)
-    monkeypatch.setattr(tisolar.studyfile, "monte_carlo", forbidden)
+    import tisolar.sensitivity
+    monkeypatch.setattr(tisolar.studyfile, "draw_sample", forbidden)
+    monkeypatch.setattr(tisolar.sensitivity, "saltelli_design", forbidden)
 
 
 def _refused(argv, tmp_path, capsys, match):

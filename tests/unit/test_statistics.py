@@ -98,3 +98,37 @@ def test_convergence_table_narrows_with_n():
     assert mean.loc[999, "half_width_rel"] < mean.loc[64, "half_width_rel"] < mean.loc[8, "half_width_rel"]
     assert mean.loc[999, "low"] < math.exp(0.125) < mean.loc[999, "high"]     # E = exp(σ²/2)
     assert set(tab["statistic"]) == {"mean", "q05", "q50", "q95", "p_exceed"}
+
+
+def test_samplers_stratify_and_beat_plain_monte_carlo_on_discrepancy():
+    from scipy.stats import qmc
+
+    from tisolar.sampling import SAMPLERS, sample
+    dists = {"a": Uniform(0, 1), "b": Uniform(0, 1), "c": Uniform(0, 1)}
+    n = 128
+    mc = sample("mc", dists, n, seed=1).to_numpy()
+    for method in SAMPLERS:
+        t = sample(method, dists, n, seed=1)
+        pd.testing.assert_frame_equal(t, sample(method, dists, n, seed=1))     # the seed alone fixes it
+        u = t.to_numpy()
+        assert ((u >= 0) & (u < 1)).all()
+        if method != "mc":
+            # every one of n equal strata of each input holds one point (LHS) or the
+            # low-discrepancy sequence's balance (Sobol, Halton: at most 2 per stratum)
+            counts = np.stack([np.bincount((u[:, j] * n).astype(int), minlength=n) for j in range(3)])
+            assert counts.max() <= (1 if method.startswith("lhs") else 2), method
+            assert qmc.discrepancy(u) < qmc.discrepancy(mc), method
+    assert qmc.discrepancy(sample("lhs-cd", dists, n, 1).to_numpy()) <= qmc.discrepancy(
+        sample("lhs", dists, n, 1).to_numpy())
+
+
+def test_scipy_distributions_by_name():
+    from tisolar.sampling import distribution_from_dict
+    d = distribution_from_dict("x", {"dist": "beta", "a": 2.0, "b": 5.0, "scale": 3.0})
+    assert d.ppf(0.5) == pytest.approx(3.0 * 0.26444998329566, rel=1e-9)
+    for spec, match in [({"dist": "betta"}, "continuous scipy.stats distribution"),
+                        ({"dist": "beta", "a": 2.0}, r"missing \['b'\]"),
+                        ({"dist": "beta", "a": 2.0, "b": 1.0, "c": 3.0}, r"unknown keys \['c'\]"),
+                        ({"dist": "norm", "scale": -1.0}, "no finite quantiles")]:
+        with pytest.raises(ValueError, match=match):
+            distribution_from_dict("x", spec)

@@ -1,0 +1,64 @@
+"""Studies as users run them: a sensitivity study end to end, a parameter table read from a
+file, results loaded back with their units and provenance."""
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from tisolar import load
+from tisolar.cli import main
+from tisolar.files import read_parquet_metadata, read_parquet_units
+from tisolar.studyfile import load_study
+
+ROOT = Path(__file__).parents[2]
+
+
+def test_quick_sensitivity_study_end_to_end(tmp_path):
+    out = tmp_path / "s"
+    assert main(["ensemble", str(ROOT / "studies" / "sensitivity_clearance.toml"), "--quick", "--out", str(out),
+                 "--quiet"]) == 0
+    sob = pd.read_csv(out / "sobol_indices.csv")
+    assert set(sob["output"]) == {"max_abs_contact_force", "max_abs_body_theta"}
+    assert set(sob["input"]) == {"clearance", "friction_coefficient", "preload_angle"}
+    assert (sob["S1_low"] <= sob["S1"]).all() and (sob["ST"] <= sob["ST_high"]).all()
+    ranks = pd.read_csv(out / "rank_correlations.csv").set_index(["output", "input"])
+    # the contact force grows with the clearance (the pin flies further before it hits)
+    assert ranks.loc[("max_abs_contact_force", "clearance"), "spearman"] > 0.5
+    conv = pd.read_csv(out / "mc_convergence.csv")
+    assert set(conv["n"]) == {8, 16, 20}
+    for f in ("sobol_max_abs_contact_force.png", "scatter_max_abs_body_theta.png", "mc_convergence.png"):
+        assert (out / f).stat().st_size > 5000
+    res = load(out)
+    assert len(res.summary) == 4 * (3 + 2) and (res.summary["status"] == "finished").all()
+    # the user's columns as given, beside the parameters they set
+    design = load_study(ROOT / "studies" / "sensitivity_clearance.toml", quick=True).sensitivity["design"]
+    assert np.array_equal(res.summary["clearance"].to_numpy(), design.table["clearance"].to_numpy())
+
+
+def test_table_from_a_file(tmp_path):
+    pd.DataFrame({"preload_angle": [2.0, 2.2], "model": ["IJ-M", "III"]}).to_csv(tmp_path / "rows.csv", index=False)
+    (tmp_path / "s.toml").write_text('table = "rows.csv"\nt_end = 0.2\n')
+    spec = load_study(tmp_path / "s.toml")
+    assert spec.study.params["preload_angle"].tolist() == [2.0, 2.2]
+    (tmp_path / "bad.toml").write_text('table = "rows.csv"\n[grid]\nclearance = [1e-4]\n')
+    from tisolar.studyfile import StudyFileError
+    with pytest.raises(StudyFileError, match="cannot be combined"):
+        load_study(tmp_path / "bad.toml")
+
+
+def test_run_folder_loads_back_with_units_and_provenance(tmp_path):
+    out = tmp_path / "run"
+    assert main(["run", "--model", "IJ-M", "--t-end", "0.2", "--output-dt", "0.1", "--quiet", "--out", str(out)]) == 0
+    res = load(out)
+    assert len(res.timeseries) == 3 and res.summary.loc[0, "model"] == "IJ-M"
+    units = read_parquet_units(out / "timeseries.parquet")
+    assert units["body_theta"] == "rad" and units["t"] == "s" and units["contact_force"] == "N"
+    s_units = read_parquet_units(out / "summary.parquet")
+    assert s_units["spring.preload_angle"] == "rad" and s_units["max_abs_latch_torque"] == "N·m"
+    assert s_units["joint.friction_coefficient"] == "-" and s_units["fail_time"] == "s"
+    meta = read_parquet_metadata(out / "summary.parquet")
+    assert meta["arch"] == "cpu" and meta["libraries"]["taichi"] == "1.7.4" and meta["host"] and meta["created"]
+    assert "run" in meta["command"] or "pytest" in meta["command"]
+    with pytest.raises(FileNotFoundError):
+        load(tmp_path)

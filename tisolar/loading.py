@@ -1,0 +1,52 @@
+"""Read a run's or a study's output folder back into the object that wrote it."""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+__all__ = ["load"]
+
+
+def load(path):
+    """The result in a folder written by tisolar.
+
+    Returns a :class:`tisolar.results.SimulationResult` for ``tisolar run`` / ``paper``
+    folders (wide time series) and a :class:`tisolar.study.EnsembleResult` for study
+    folders (long time series, wear profiles, the shard timing table); metadata (provenance,
+    the study file) as written. Units of every column: :func:`tisolar.files.read_parquet_units`.
+
+    Raises:
+        FileNotFoundError: no tisolar result in the folder.
+    """
+    import pandas as pd
+
+    from .files import read_parquet_metadata
+    from .outdir import MARKER_NAME
+    out = Path(path)
+    summary_file = out / "summary.parquet"
+    if not summary_file.is_file():
+        raise FileNotFoundError(f"{out}: no summary.parquet (not a finished tisolar run or study)")
+    kind = None
+    if (out / MARKER_NAME).is_file():
+        try:
+            kind = json.loads((out / MARKER_NAME).read_text()).get("kind")
+        except ValueError:
+            kind = None
+    meta = read_parquet_metadata(summary_file)
+    summary = pd.read_parquet(summary_file)
+
+    def table(name, columns):
+        f = out / name
+        return pd.read_parquet(f) if f.is_file() else pd.DataFrame(columns=columns)
+
+    wear = table("wear_profiles.parquet", ["instance", "angle_deg", "wear_depth"])
+    if kind == "study" or "fingerprint" in meta:
+        from .study import EnsembleResult
+        shards = pd.read_csv(out / "shards.csv") if (out / "shards.csv").is_file() else pd.DataFrame()
+        return EnsembleResult(summary=summary, timeseries=table("timeseries.parquet", ["instance", "t", "variable", "value"]),
+                              wear_profiles=wear, metadata=meta, wall_time=float(meta.get("wall_time", 0.0)),
+                              shards=shards)
+    from .results import SimulationResult
+    return SimulationResult(summary=summary, timeseries=table("timeseries.parquet", ["instance", "t"]),
+                            wear_profiles=wear, wall_time=float(meta.get("wall_time", 0.0)),
+                            compile_time=float(meta.get("compile_time", 0.0)), metadata=meta)
