@@ -1,11 +1,15 @@
 """Study files (TOML) → :class:`tisolar.ensemble.EnsembleStudy` plus the maps to draw.
 
 Top-level keys: ``name, arch, base, t_end, output_dt, chunk_size, seed, settle_time,
-attitude_threshold, settle_by`` and the tables ``[overrides]``, ``[grid]``, ``[sample]``
-(``method = "lhs" | "mc"``, ``n``, ``[sample.dists.<param>]``), ``[outputs]``
-(``timeseries``, ``timeseries_dt``), ``[maps.wear]``, ``[maps.stability]``, ``[mc]``
-(``columns``, ``[mc.exceed]``) and ``[quick]`` (the same keys, replacing the full ones for
-``--quick``). Unknown keys and bad values raise :class:`StudyFileError` naming them.
+attitude_threshold, settle_by, table`` and the tables ``[overrides]``, ``[grid]``,
+``[sample]`` (``method`` = one of :data:`tisolar.sampling.SAMPLERS`, ``n``,
+``[sample.dists.<param>]``), ``[sensitivity]`` (``method = "sobol"``, ``n``, ``outputs``,
+``[sensitivity.dists.<param>]``: a Saltelli design), ``[outputs]`` (``timeseries``,
+``timeseries_dt``), ``[maps.wear]``, ``[maps.stability]``, ``[mc]`` (``columns``,
+``[mc.exceed]``) and ``[quick]`` (the same keys, replacing the full ones for ``--quick``).
+``table = "rows.csv"`` reads the whole parameter table from a CSV or Parquet file. Numbers
+may be expressions (``"0.75*pi"``). Unknown keys and bad values raise
+:class:`StudyFileError` naming the file and the key, before any table is built.
 """
 from __future__ import annotations
 
