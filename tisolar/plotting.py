@@ -110,50 +110,62 @@ def plot_clearance(result, path: str | Path, *, max_instances: int = 4) -> Path:
     return save(fig, path)
 
 
-def plot_heatmap(table, x: str, y: str, value: str, path, *, label: str, title: str = "") -> Path:
-    """A heat map of ``value`` over the (x, y) grid of a map table, with a colour bar."""
+def plot_heatmap(table, x: str, y: str, value: str, path, *, label: str, title: str = "",
+                 vmin: float | None = None, vmax: float | None = None) -> Path:
+    """A heat map of ``value`` over the (x, y) grid of a map table, with a colour bar
+    (``vmin``/``vmax`` fix its range: a fraction belongs on [0, 1] even when all cells are 0)."""
+    from .units import axis_label
     piv = table.pivot(index=y, columns=x, values=value)
     fig, axes = figure(1, 1, size=(6.0, 4.2))
     ax = axes[0, 0]
-    im = ax.imshow(piv.to_numpy(), origin="lower", aspect="auto", cmap="viridis")
+    im = ax.imshow(piv.to_numpy(), origin="lower", aspect="auto", cmap="viridis", vmin=vmin, vmax=vmax)
     ax.set_xticks(range(len(piv.columns)), [f"{v:.3g}" for v in piv.columns], rotation=45)
     ax.set_yticks(range(len(piv.index)), [f"{v:.3g}" for v in piv.index])
-    ax.set_xlabel(x)
-    ax.set_ylabel(y)
+    ax.set_xlabel(axis_label(x))
+    ax.set_ylabel(axis_label(y))
     fig.colorbar(im, ax=ax, label=label)
     ax.set_title(title)
     return save(fig, path)
 
 
-def plot_scatter_bands(summary, x: str, value: str, path, *, label: str) -> Path:
-    """Scatter of ``value`` against ``x`` with the 10–90 % quantile band and the median."""
+def plot_scatter_bands(summary, x: str, value: str, path, *, label: str, band: str = "10–90 % of the members") -> Path:
+    """Scatter of ``value`` against ``x`` with the 10–90 % quantile band and the median over
+    the members at each x (``band`` says what those members differ in)."""
+    from .units import axis_label
     ok = summary[summary["status"] == "finished"]
     fig, axes = figure(1, 1, size=(6.0, 4.0))
     ax = axes[0, 0]
     ax.scatter(ok[x], ok[value], s=8, alpha=0.5)
     g = ok.groupby(x)[value]
     q = g.quantile([0.1, 0.5, 0.9]).unstack()
-    ax.fill_between(q.index, q[0.1], q[0.9], alpha=0.25, label="10–90 %")
+    ax.fill_between(q.index, q[0.1], q[0.9], alpha=0.25, label=band)
     ax.plot(q.index, q[0.5], "k-", lw=1.2, label="median")
-    ax.set_xlabel(x)
+    ax.set_xlabel(axis_label(x))
     ax.set_ylabel(label)
     ax.grid(alpha=0.3)
     ax.legend()
     return save(fig, path)
 
 
-def plot_distributions(summary, columns, path) -> Path:
-    """Histogram and empirical CDF of each Monte Carlo metric."""
+def plot_distributions(summary, columns, path, *, thresholds: dict | None = None) -> Path:
+    """Histogram and empirical CDF of each Monte Carlo metric, with its exceedance threshold
+    (if any) drawn."""
+    from .units import axis_label
     ok = summary[summary["status"] == "finished"]
     fig, axes = figure(2, len(columns), size=(4.0, 3.0))
     for j, c in enumerate(columns):
         v = np.sort(ok[c].dropna().to_numpy())
         axes[0, j].hist(v, bins=min(40, max(5, len(v) // 5)))
-        axes[0, j].set_xlabel(c)
-        axes[0, j].set_ylabel("count")
+        axes[0, j].set_xlabel(axis_label(c))
+        axes[0, j].set_ylabel("members [-]")
         axes[1, j].plot(v, np.arange(1, len(v) + 1) / max(len(v), 1))
-        axes[1, j].set_xlabel(c)
-        axes[1, j].set_ylabel("ECDF")
+        axes[1, j].set_xlabel(axis_label(c))
+        axes[1, j].set_ylabel("ECDF [-]")
+        axes[1, j].set_ylim(0.0, 1.0)
+        if thresholds and c in thresholds:
+            for a in axes[:, j]:
+                a.axvline(thresholds[c], color="r", ls="--", lw=1.0, label=f"threshold {thresholds[c]:g}")
+            axes[0, j].legend(fontsize=7)
         for a in axes[:, j]:
             a.grid(alpha=0.3)
             a.ticklabel_format(axis="x", style="sci", scilimits=(-2, 3))

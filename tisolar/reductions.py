@@ -25,14 +25,16 @@ def write_study_reductions(spec, res, out: Path) -> list[Path]:
         if m.get("y"):
             files.append(plot_heatmap(wm, m["x"], m["y"], "mean", out / "wear_map.png",
                                       label=f"mean {axis_label(value)}", title="wear map"))
-        files.append(plot_scatter_bands(s, m["x"], value, out / "wear_vs_x.png", label=axis_label(value)))
+        files.append(plot_scatter_bands(s, m["x"], value, out / "wear_vs_x.png", label=axis_label(value),
+                                        band=f"10–90 % over {m['y']} and members" if m.get("y") else
+                                        "10–90 % of the members"))
     if "stability" in spec.maps:
         m = spec.maps["stability"]
         sm = stability_map(s, m["x"], m["y"])
         files.append(write_parquet(sm, out / "stability_map.parquet", res.metadata))
         files.append(write_csv(sm, out / "stability_map.csv"))
         files.append(plot_heatmap(sm, m["x"], m["y"], "fraction", out / "stability_map.png",
-                                  label="fraction settled [-]",
+                                  label="fraction settled [-]", vmin=0.0, vmax=1.0,
                                   title=f"|θ| ≤ {spec.study.attitude_threshold:g} rad after settling"))
         # the settling time itself, continuous, beside the yes/no fraction
         st = group_stats(s, [m["x"], m["y"]], "settling_time")
@@ -44,7 +46,7 @@ def write_study_reductions(spec, res, out: Path) -> list[Path]:
         cols = spec.mc.get("columns", ["max_wear_depth"])
         st = mc_statistics(s, cols, spec.mc.get("exceed"))
         files.append(write_csv(st, out / "mc_statistics.csv"))
-        files.append(plot_distributions(s, cols, out / "mc_distributions.png"))
+        files.append(plot_distributions(s, cols, out / "mc_distributions.png", thresholds=spec.mc.get("exceed")))
         files += _convergence(s, cols, spec.mc.get("exceed"), out)
     if spec.sampled:
         files += _rank_measures(s, spec.sampled, list(spec.mc.get("columns", [])) or list(
