@@ -35,13 +35,16 @@ def write_study_reductions(spec, res, out: Path) -> list[Path]:
         files.append(write_csv(sm, out / "stability_map.csv"))
         files.append(plot_heatmap(sm, m["x"], m["y"], "fraction", out / "stability_map.png",
                                   label="fraction settled [-]", vmin=0.0, vmax=1.0,
-                                  title=f"|θ| ≤ {spec.study.attitude_threshold:g} rad after settling"))
+                                  title=f"members with |θ| ≤ {spec.study.attitude_threshold:g} rad from "
+                                        f"t ≤ {spec.study.settle_by if spec.study.settle_by is not None else spec.study.t_end:g} s "
+                                        "to the end"))
         # the settling time itself, continuous, beside the yes/no fraction
         st = group_stats(s, [m["x"], m["y"]], "settling_time")
         files.append(write_csv(st, out / "settling_time_map.csv"))
         files.append(plot_heatmap(st, m["x"], m["y"], "mean", out / "settling_time_map.png",
                                   label="mean settling time [s]",
-                                  title=f"time after which |θ| stays ≤ {spec.study.attitude_threshold:g} rad"))
+                                  title=f"time after which |θ| stays ≤ {spec.study.attitude_threshold:g} rad\n"
+                                        "(mean over the members that got there; blank: none did)"))
     if spec.mc:
         cols = spec.mc.get("columns", ["max_wear_depth"])
         st = mc_statistics(s, cols, spec.mc.get("exceed"))
