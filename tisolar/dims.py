@@ -3,7 +3,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-__all__ = ["Dims", "OUTPUT_NAMES", "OUTPUT_INDEX", "METRIC_NAMES", "BODY_COORDS", "NODE_COORDS"]
+__all__ = ["Dims", "OUTPUT_NAMES", "OUTPUT_INDEX", "METRIC_NAMES", "ENVELOPE_CHANNELS", "PEAK_NAMES",
+           "SERIES_NAMES", "BODY_COORDS", "NODE_COORDS"]
 
 BODY_COORDS = 3
 """Coordinates of the rigid body (x, y, θ), first in q."""
@@ -32,6 +33,17 @@ to the sleeve centre in the body frame (Figs 17–18), and the deepest wear of t
 
 OUTPUT_INDEX = {name: k for k, name in enumerate(OUTPUT_NAMES)}
 """Channel name → its index in the recorder buffer."""
+
+ENVELOPE_CHANNELS = ("contact_force", "friction_force", "latch_torque")
+"""Impulsive channels whose max |·| over every step of each output interval is recorded
+beside the sampled value, so that no impact peak falls between two output times."""
+
+PEAK_NAMES = tuple(f"peak_{c}" for c in ENVELOPE_CHANNELS)
+"""Time-series columns of the envelopes: ``peak_<channel>`` at t is max |channel| over the
+accepted steps in (t − output_dt, t]."""
+
+SERIES_NAMES = OUTPUT_NAMES + PEAK_NAMES
+"""The columns of a time series: the channels on the output grid, then the envelopes."""
 
 METRIC_NAMES = ("body_x", "body_y_rel", "body_theta", "deploy_angle_dev", "spring_torque",
                 "latch_torque", "tip_y_rel", "dT_root", "contact_force",

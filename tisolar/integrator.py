@@ -77,6 +77,11 @@ class GeneralizedAlpha:
             self.initial.reset(i)
 
     @ti.kernel
+    def _start_outputs(self, n_active: ti.i32):
+        for i in range(n_active):
+            self.recorder.start(i, self.state.t[i])
+
+    @ti.kernel
     def _consistent_accelerations(self, n_active: ti.i32):
         """q̈ and λ that satisfy the equations of motion and Φ̈ = 0 at the current state."""
         for i in range(n_active):
@@ -254,6 +259,7 @@ class GeneralizedAlpha:
                     ok = 0
                     reason = FailReason.STEP_TOO_SMALL
             if ok == 1:
+                t_old = t
                 t = t_target if landing == 1 else t + h
                 steps += 1
                 streak += 1
@@ -265,7 +271,9 @@ class GeneralizedAlpha:
                     streak = 0
                 if p.joint_kind == JointKind.CLEARANCE:
                     self.joint.after_step(i, h)
-                vals = self.recorder.metric_values(i, t)
+                o = self.recorder.outputs(i, t)
+                self.recorder.after_step(i, t_old, o)
+                vals = self.recorder.metric_values(i, t, o)
                 for m in ti.static(range(self.model.dims.metric_count)):
                     mets[m] = ti.max(mets[m], ti.abs(vals[m]))
             else:
@@ -306,10 +314,13 @@ class GeneralizedAlpha:
         """Reference configuration and consistent initial accelerations for the loaded batch."""
         self._initialize(self.n_active)
         self._consistent_accelerations(self.n_active)
+        self._start_outputs(self.n_active)
 
     def consistent_accelerations(self) -> None:
-        """Recompute q̈, λ at the current state (after loading new parameters onto a state)."""
+        """Recompute q̈, λ at the current state (after loading new parameters onto a state)
+        and restart the output history there."""
         self._consistent_accelerations(self.n_active)
+        self._start_outputs(self.n_active)
 
     def advance(self, t_target: float) -> None:
         """Advance every running instance to ``t_target`` [s]."""
@@ -322,6 +333,11 @@ class GeneralizedAlpha:
     def record(self):
         """Output channels (n_active, output_count) at each instance's current time."""
         return self.recorder.record(self.n_active)
+
+    def record_grid(self, t_grid: float):
+        """Channels on the output time ``t_grid`` and the envelopes of the interval it closes,
+        (n_active, len(SERIES_NAMES)); call once per output time, after advance(t_grid)."""
+        return self.recorder.record_grid(self.n_active, t_grid)
 
     def invariants(self):
         """(n_active, 5): kinetic energy [J], strain energy [J], P_x, P_y [N·s], L_z [N·m·s]."""

@@ -9,7 +9,7 @@ from typing import Iterable, Sequence
 import numpy as np
 import pandas as pd
 
-from .dims import METRIC_NAMES, OUTPUT_NAMES
+from .dims import ENVELOPE_CHANNELS, METRIC_NAMES, OUTPUT_NAMES, SERIES_NAMES
 from .params.instance import InstanceParams
 from .params.presets import PRESETS, preset
 from .params.table import table_from_instances
@@ -120,10 +120,15 @@ def simulate(params: "InstanceParams | Sequence[InstanceParams] | pd.DataFrame",
         sys.stderr.flush()
     eng = get_engine(params, arch=arch)
     times = output_times(t_end, output_dt)
-    rec, compile_time, wall = _integrate(eng, times, progress, t0)
-    rec = np.where(_channel_available(eng.model)[:, None, :], rec, np.nan)
-    ts = _timeseries(rec, times)
-    summary = _summary(eng, params, labels, rec, ts, t_end)
+    rec, grid, compile_time, wall = _integrate(eng, times, progress, t0)
+    available = _channel_available(eng.model)
+    rec = np.where(available[:, None, :], rec, np.nan)
+    grid = np.where(_series_available(available)[:, None, :], grid, np.nan)
+    keep = _recorded(rec, times)
+    # the summary's maxima from the frames at each instance's own step boundaries; the
+    # time series on the common output grid, with the envelopes of the impulsive channels
+    summary = _summary(eng, params, labels, rec, _table(rec, keep, OUTPUT_NAMES), t_end)
+    ts = _table(grid, keep, SERIES_NAMES)
     from .provenance import provenance
     meta = dict(provenance(arch=arch), t_end=t_end, output_dt=output_dt, instance_count=n)
     return SimulationResult(summary=summary, timeseries=ts, wear_profiles=_wear_profiles(eng),
@@ -165,35 +170,46 @@ def _integrate(eng, times: np.ndarray, progress: bool, t0: float):
     ig, st = eng.integrator, eng.state
     n = eng.model.n_active
     ig.initialize()
-    frames = [ig.record()]
+    frames, grid = [ig.record()], [ig.record_grid(times[0])]
     # the first segment compiles the stepping kernel; time it apart from the run
-    ig.advance(times[1] if len(times) > 1 else times[-1])
-    frames.append(ig.record())
+    if len(times) > 1:
+        ig.advance(times[1])
+        frames.append(ig.record())
+        grid.append(ig.record_grid(times[1]))
     compile_time = time.perf_counter() - t0
     prog = Progress(times[-1], n, enabled=progress)
     t1 = time.perf_counter()
     for tk in times[2:]:
         ig.advance(tk)
         frames.append(ig.record())
+        grid.append(ig.record_grid(tk))
         if progress:
             prog.update(tk, int(np.sum(st.status.to_numpy()[:n] == Status.FAILED)))
     wall = time.perf_counter() - t1
     ig.finish()
     prog.update(times[-1], int(np.sum(st.status.to_numpy()[:n] == Status.FAILED)), force=True)
-    return np.stack(frames[: len(times)], axis=1), compile_time, wall
+    return np.stack(frames, axis=1), np.stack(grid, axis=1), compile_time, wall
 
 
-def _timeseries(rec: np.ndarray, times: np.ndarray) -> pd.DataFrame:
-    """The wide time-series table: one row per instance and recorded output time."""
-    n = rec.shape[0]
-    ts = pd.DataFrame(rec.reshape(-1, rec.shape[2]), columns=list(OUTPUT_NAMES))
-    ts.insert(0, "instance", np.repeat(np.arange(n), len(times)))
-    target = np.tile(times, n)
-    # an instance records at its own time: on the output time or up to one step past it
-    # (the output schedule never shortens a step); a failed instance stops before it, and
-    # its frozen samples after the failure are dropped
-    keep = ts["t"].to_numpy() >= target - 1e-9 * max(1.0, times[-1])
-    return ts[keep].reset_index(drop=True)
+def _series_available(available: np.ndarray) -> np.ndarray:
+    """Availability of the series columns: the channels', then each envelope's channel's."""
+    env = np.stack([available[:, OUTPUT_NAMES.index(c)] for c in ENVELOPE_CHANNELS], axis=1)
+    return np.concatenate([available, env], axis=1)
+
+
+def _recorded(rec: np.ndarray, times: np.ndarray) -> np.ndarray:
+    """(n, n_times): which output times an instance reached. It records at its own time: on
+    the output time or up to one step past it (the output schedule never shortens a step);
+    a failed instance stops before it, and its frozen samples after the failure are dropped."""
+    return rec[:, :, 0] >= times[None, :] - 1e-9 * max(1.0, times[-1])
+
+
+def _table(frames: np.ndarray, keep: np.ndarray, columns) -> pd.DataFrame:
+    """A wide table of frames (n, n_times, columns): one row per instance and kept time."""
+    n, n_times = keep.shape
+    ts = pd.DataFrame(frames.reshape(-1, frames.shape[2]), columns=list(columns))
+    ts.insert(0, "instance", np.repeat(np.arange(n), n_times))
+    return ts[keep.reshape(-1)].reset_index(drop=True)
 
 
 def _summary(eng, params, labels, rec: np.ndarray, ts: pd.DataFrame, t_end: float) -> pd.DataFrame:

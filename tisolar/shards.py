@@ -16,6 +16,7 @@ import pandas as pd
 from .files import read_parquet_metadata, write_parquet
 from .params import InstanceParams
 from .params.table import MODEL_COLUMN
+from .dims import PEAK_NAMES
 from .study import EnsembleResult, EnsembleStudy, StudyError, StudyExistsError
 
 __all__ = ["Shard", "StudyPlan", "plan_study", "run_shard", "merge_shards", "ShardProgress",
@@ -64,6 +65,12 @@ def run_shard(study: EnsembleStudy, params: list[InstanceParams], index: int, fi
     long = pd.DataFrame(columns=["instance", "t", "variable", "value"])
     if study.timeseries_columns:
         every = max(1, int(round((study.timeseries_dt or study.output_dt) / study.output_dt)))
+        if every > 1:
+            # a kept envelope covers every interval since the previously kept time, not only
+            # the last one: no peak is lost by thinning the series
+            ts = ts.copy()
+            for c in PEAK_NAMES:
+                ts[c] = _window_max(ts, c, every)
         kept = ts[ts.groupby("instance").cumcount() % every == 0]
         long = kept.melt(id_vars=["instance", "t"], value_vars=list(study.timeseries_columns),
                          var_name="variable", value_name="value")
@@ -72,6 +79,14 @@ def run_shard(study: EnsembleStudy, params: list[InstanceParams], index: int, fi
         wear["instance"] += first
     return Shard(index, first, len(params), summ, long, wear, wall_s=time.perf_counter() - t0,
                  sim_wall_s=res.wall_time, worker=worker)
+
+
+def _window_max(ts: pd.DataFrame, col: str, every: int) -> pd.Series:
+    """Per instance, the max of ``col`` over the frames since the previous kept frame (the
+    frames kept are every ``every``-th: 0, every, 2 every, …)."""
+    k = ts.groupby("instance").cumcount()
+    block = (k + every - 1) // every          # frame 0 alone, then (1..every), (every+1..2 every), …
+    return ts.groupby([ts["instance"], block])[col].transform("max")
 
 
 def study_estimate(study: EnsembleStudy):
@@ -118,10 +133,10 @@ def check_study_settings(study: EnsembleStudy) -> None:
         if not math.isfinite(v) or v < 0:
             raise StudyError(f"{name} = {v!r} is invalid: a finite number >= 0 is required")
     if study.timeseries_columns:
-        from .dims import OUTPUT_NAMES
-        bad = [c for c in study.timeseries_columns if c not in OUTPUT_NAMES]
+        from .dims import SERIES_NAMES
+        bad = [c for c in study.timeseries_columns if c not in SERIES_NAMES]
         if bad:
-            raise StudyError(f"outputs.timeseries: unknown channels {bad}; known: {', '.join(OUTPUT_NAMES)}")
+            raise StudyError(f"outputs.timeseries: unknown channels {bad}; known: {', '.join(SERIES_NAMES)}")
 
 
 @dataclass

@@ -4,7 +4,7 @@ from __future__ import annotations
 import numpy as np
 import taichi as ti
 
-from .dims import Dims
+from .dims import ENVELOPE_CHANNELS, Dims
 
 __all__ = ["State"]
 
@@ -32,6 +32,11 @@ class State:
             the impact velocity δ̇⁻ of eq (55) captured at its onset [m/s].
         impact_count, slip_total: contact onsets and accumulated slip distance [m].
         streak: accepted steps since the step size was last reduced (fixed-step control) (N,).
+        out_last, out_prev, t_prev: the output channels at the last accepted step boundary
+            (time t) and at the one before (time t_prev): a recorder interpolates between
+            them onto the output grid (N, output_count) [SI].
+        envelope: max |·| of :data:`tisolar.dims.ENVELOPE_CHANNELS` over the accepted steps
+            since the last record (N, 3).
         mat, pivots, jac_h: the iteration matrix (N, n, n), n = ``dims.system_size``, the row
             exchanges of its structured factors (N, 4 elem_count + 10) and the step size the
             stored factors were built for (N,; 0: none stored). With Jacobian reuse the
@@ -58,6 +63,10 @@ class State:
             "contact_on": ti.field(i32, shape=n), "contact_vel0": ti.field(f64, shape=n),
             "impact_count": ti.field(i32, shape=n), "slip_total": ti.field(f64, shape=n),
             "streak": ti.field(i32, shape=n),
+            "out_last": ti.field(f64, shape=(n, dims.output_count)),
+            "out_prev": ti.field(f64, shape=(n, dims.output_count)),
+            "t_prev": ti.field(f64, shape=n),
+            "envelope": ti.field(f64, shape=(n, len(ENVELOPE_CHANNELS))),
             "mat": ti.field(f64, shape=(n, dims.system_size, dims.system_size)),
             "pivots": ti.field(i32, shape=(n, 4 * dims.elem_count + 10)),
             "jac_h": ti.field(f64, shape=n),

@@ -26,11 +26,16 @@ VARIANTS = {
 }
 
 REFERENCE = {
-    # 2026-12-13: first table, produced before the integrator was split into its physics
-    # (issue 14); every later refactor must reproduce it bit for bit.
+    # 2026-12-13: first table (commit 1de7c54), produced before the integrator was split
+    # into its physics (issue 14); the split reproduced it bit for bit.
+    # 2026-12-14: the time series moved onto the common output grid with envelopes of the
+    # impulsive channels (issue 13). Summary unchanged bit for bit; the time series of the
+    # fixed-step cases (whose steps end on the grid) unchanged bit for bit; the adaptive
+    # (clearance) cases now interpolated between their own steps onto the grid times
+    # (their samples used to sit up to 0.8 ms past them); three peak_* columns added.
     "commit": "10316f2",
     "date": "2026-12-13",
-    "why": "golden guard for the renovation of the integrator (issue 14)",
+    "why": "time series on the output grid with envelopes (issue 13); summary as in 1de7c54",
 }
 
 

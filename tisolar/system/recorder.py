@@ -5,7 +5,7 @@ import math
 
 import taichi as ti
 
-from ..dims import METRIC_NAMES, OUTPUT_INDEX, OUTPUT_NAMES
+from ..dims import ENVELOPE_CHANNELS, METRIC_NAMES, OUTPUT_INDEX, OUTPUT_NAMES
 from ..enums import JointKind
 from ..kernels.ancf import GAUSS_W, GAUSS_XI, ancf_element_energy, hermite_values
 from ..kernels.layout import node_base
@@ -34,6 +34,8 @@ _METRICS = _metric_plan()
 _O = OUTPUT_INDEX
 _N_OUT = len(OUTPUT_NAMES)
 _N_METRICS = len(METRIC_NAMES)
+_ENV = tuple(OUTPUT_INDEX[c] for c in ENVELOPE_CHANNELS)
+_N_ENV = len(ENVELOPE_CHANNELS)
 
 
 @ti.data_oriented
@@ -102,9 +104,9 @@ class Recorder(Part):
         return o
 
     @ti.func
-    def metric_values(self, i, t):
-        """The :data:`tisolar.dims.METRIC_NAMES` quantities (before |·|) at time t."""
-        o = self.outputs(i, t)
+    def metric_values(self, i, t, o):
+        """The :data:`tisolar.dims.METRIC_NAMES` quantities (before |·|) at time t, from the
+        instance's outputs ``o`` at t."""
         late = 0.0
         if t >= self.model.par[i].metrics_late_window_start:
             late = 1.0
@@ -118,6 +120,58 @@ class Recorder(Part):
                 v = late * v
             m[k] = v
         return m
+
+    @ti.func
+    def start(self, i, t):
+        """The output history at the initial state: both boundaries at t, envelopes |o(t)|."""
+        o = self.outputs(i, t)
+        for k in ti.static(range(_N_OUT)):
+            self.state.out_last[i, k] = o[k]
+            self.state.out_prev[i, k] = o[k]
+        self.state.t_prev[i] = t
+        for k in ti.static(range(_N_ENV)):
+            self.state.envelope[i, k] = ti.abs(o[_ENV[k]])
+
+    @ti.func
+    def after_step(self, i, t_old, o):
+        """An accepted step ended at the state's time with outputs ``o``: shift the boundary
+        history and widen the envelopes."""
+        for k in ti.static(range(_N_OUT)):
+            self.state.out_prev[i, k] = self.state.out_last[i, k]
+            self.state.out_last[i, k] = o[k]
+        self.state.t_prev[i] = t_old
+        for k in ti.static(range(_N_ENV)):
+            self.state.envelope[i, k] = ti.max(self.state.envelope[i, k], ti.abs(o[_ENV[k]]))
+
+    @ti.kernel
+    def _record_grid(self, n_active: ti.i32, t_grid: ti.f64):
+        """Channels at t_grid, linear between the two step boundaries around it (exactly the
+        boundary's values when a step ends on t_grid; NaN for an instance that stopped
+        before it), then the envelopes, which restart for the next interval."""
+        for i in range(n_active):
+            t1 = self.state.t[i]
+            t0 = self.state.t_prev[i]
+            if t1 < t_grid - 1e-9 * ti.max(1.0, ti.abs(t_grid)):
+                for k in ti.static(range(_N_OUT)):
+                    self.ws.out_grid[i, k] = ti.math.nan
+            elif t1 == t_grid or t1 <= t0:
+                for k in ti.static(range(_N_OUT)):
+                    self.ws.out_grid[i, k] = self.state.out_last[i, k]
+            else:
+                w = (t_grid - t0) / (t1 - t0)
+                for k in ti.static(range(_N_OUT)):
+                    a = self.state.out_prev[i, k]
+                    self.ws.out_grid[i, k] = a + w * (self.state.out_last[i, k] - a)
+            self.ws.out_grid[i, 0] = t_grid
+            for k in ti.static(range(_N_ENV)):
+                self.ws.out_grid[i, _N_OUT + k] = self.state.envelope[i, k]
+                self.state.envelope[i, k] = 0.0
+
+    def record_grid(self, n_active: int, t_grid: float):
+        """(n_active, output_count + 3): the channels on the output time ``t_grid`` and the
+        envelopes of the interval it closes (:data:`tisolar.dims.SERIES_NAMES`)."""
+        self._record_grid(n_active, float(t_grid))
+        return self.ws.out_grid.to_numpy()[:n_active]
 
     @ti.kernel
     def _record(self, n_active: ti.i32):
