@@ -77,7 +77,7 @@ def write_figures(res, out: Path, figures=None) -> list[Path]:
         6: (["I", "II", "III"], [("body_x", "body X [m]", 1), ("body_y_rel", "body Y [m]", 1),
                                  ("body_theta", "body rotation Z [rad]", 1)]),
         7: (["I", "II", "III"], [("tip_x", "panel tip X [m]", 1), ("tip_y_rel", "panel tip deflection [m]", 1)]),
-        8: (["II", "III"], [("latch_torque", "lock torque [N·m]", 1)]),
+        8: (["II", "III"], [("peak_latch_torque", "lock torque, max |·| per 20 ms [N·m]", 1)]),
         9: (["II", "III"], [("deploy_angle", "deployment angle [deg]", deg)]),
     }
     six_figs = {10: ("body_x", "body X [m]", 1), 11: ("body_y_rel", "relative body Y [m]", 1),
@@ -121,9 +121,11 @@ def write_figures(res, out: Path, figures=None) -> list[Path]:
                     axes[0, k].set_ylabel("Y [mm]")
                     axes[0, k].set_title(f"{m}, t ≥ 60 s")
                 elif n == 19:
-                    axes[0, k].plot(d["t"], d["contact_force"], lw=0.5)
+                    # the envelope: max |F_N| over every step of each output interval (the
+                    # value at output times alone misses the impact peaks between them)
+                    axes[0, k].plot(d["t"], d["peak_contact_force"], lw=0.5)
                     axes[0, k].set_xlabel("t [s]")
-                    axes[0, k].set_ylabel("contact force [N] (at output times)")
+                    axes[0, k].set_ylabel("contact force [N], max per 20 ms")
                     axes[0, k].set_title(m)
                 else:
                     axes[0, 0].semilogy(d["t"], np.maximum(d["wear_depth_max"], 1e-16), label=m)

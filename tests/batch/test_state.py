@@ -105,3 +105,34 @@ def test_a_non_finite_state_in_a_run_is_its_own_reason():
     assert _reason(eng, 0) == (Status.FAILED, FailReason.NON_FINITE_STATE)   # it used to read "singular matrix"
     assert eng.state.fail_time.to_numpy()[0] == 0.1
     assert _reason(eng, 1) == (Status.RUNNING, FailReason.NONE) and eng.state.t.to_numpy()[1] == 0.2
+
+
+def test_series_on_the_grid_and_envelopes_that_lose_no_peak():
+    from tisolar.runner import simulate
+    params = [preset("CJ-M"), preset("IJ-M", {"latch.stiffness": 2e5})]
+    fine = simulate(params, t_end=0.6, output_dt=0.05)
+    coarse = simulate(params, t_end=0.6, output_dt=0.1)
+    grid = np.round(np.arange(0, 0.6 + 1e-9, 0.05), 12)
+    for i in range(2):
+        f = fine.instance(i)
+        assert np.array_equal(np.round(f["t"].to_numpy(), 12), grid)     # every instance on the grid
+        # the grid value at a time depends only on the two step boundaries around it: the
+        # 0.1 s grid is the 0.05 s grid's every other row — to the Newton tolerance, not
+        # bitwise: a step that lands on an output time is shortened by ~1e-17 s to end on
+        # it, which rebuilds the reused Jacobian and so changes the iterates (converged to
+        # 1e-10 relative; the stiff latch grows that to ~4e-8 in the angle and
+        # ~2e-6 in its torque by 0.6 s)
+        c = coarse.instance(i)
+        common = f.iloc[::2].reset_index(drop=True)
+        cols = [k for k in c.columns if not k.startswith("peak_") and k != "instance"]
+        assert np.allclose(c[cols].to_numpy(), common[cols].to_numpy(), rtol=1e-5, atol=1e-10, equal_nan=True)
+        # an interval's envelope is the max over both halves of it
+        pk = f["peak_contact_force"].to_numpy() if i == 0 else f["peak_latch_torque"].to_numpy()
+        pc = c["peak_contact_force"].to_numpy() if i == 0 else c["peak_latch_torque"].to_numpy()
+        assert np.allclose(pc[1:], np.maximum(pk[1:-1:2], pk[2::2]), rtol=1e-5, atol=1e-10)
+    # no peak is lost: the envelopes' max is the running max over every step
+    s = fine.summary
+    assert fine.instance(0)["peak_contact_force"].max() == s.loc[0, "max_abs_contact_force"] > 0
+    assert fine.instance(1)["peak_latch_torque"].max() == s.loc[1, "max_abs_latch_torque"]
+    assert fine.instance(0)["contact_force"].max() < s.loc[0, "max_abs_contact_force"]   # what sampling misses
+    assert fine.instance(1)["peak_contact_force"].isna().all()          # no clearance joint, no channel

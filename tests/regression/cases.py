@@ -33,7 +33,7 @@ REFERENCE = {
     # fixed-step cases (whose steps end on the grid) unchanged bit for bit; the adaptive
     # (clearance) cases now interpolated between their own steps onto the grid times
     # (their samples used to sit up to 0.8 ms past them); three peak_* columns added.
-    "commit": "10316f2",
+    "commit": "742a402",
     "date": "2026-12-13",
     "why": "time series on the output grid with envelopes (issue 13); summary as in 1de7c54",
 }
