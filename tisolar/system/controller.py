@@ -11,9 +11,6 @@ __all__ = ["Controller"]
 
 @ti.data_oriented
 class Controller(Part):
-    def __init__(self, model, state, ws):
-        super().__init__(model, state, ws)
-
     @ti.func
     def reference(self, i, t):
         """Reference (x, y, θ) and rates: the rigid manoeuvre under F_M, or hold at 0."""

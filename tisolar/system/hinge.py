@@ -10,9 +10,6 @@ __all__ = ["Hinge"]
 
 @ti.data_oriented
 class Hinge(Part):
-    def __init__(self, model, state, ws):
-        super().__init__(model, state, ws)
-
     @ti.func
     def angle(self, i):
         """φ [rad], its gradient g over (θ, s_x, s_y), Hessian and rate φ̇ = g·(θ̇, ṡ_x, ṡ_y)."""
