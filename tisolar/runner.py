@@ -127,11 +127,12 @@ def simulate(params: "InstanceParams | Sequence[InstanceParams] | pd.DataFrame",
     keep = _recorded(rec, times)
     # the summary's maxima from the frames at each instance's own step boundaries; the
     # time series on the common output grid, with the envelopes of the impulsive channels
-    summary = _summary(eng, params, labels, rec, _table(rec, keep, OUTPUT_NAMES), t_end)
+    wear = eng.state.wear.to_numpy()[:n]
+    summary = _summary(eng, params, labels, rec, _table(rec, keep, OUTPUT_NAMES), t_end, available, wear)
     ts = _table(grid, keep, SERIES_NAMES)
     from .provenance import provenance
     meta = dict(provenance(arch=arch), t_end=t_end, output_dt=output_dt, instance_count=n)
-    return SimulationResult(summary=summary, timeseries=ts, wear_profiles=_wear_profiles(eng),
+    return SimulationResult(summary=summary, timeseries=ts, wear_profiles=_wear_profiles(eng, wear),
                             wall_time=wall, compile_time=compile_time, metadata=meta)
 
 
@@ -212,7 +213,8 @@ def _table(frames: np.ndarray, keep: np.ndarray, columns) -> pd.DataFrame:
     return ts[keep.reshape(-1)].reset_index(drop=True)
 
 
-def _summary(eng, params, labels, rec: np.ndarray, ts: pd.DataFrame, t_end: float) -> pd.DataFrame:
+def _summary(eng, params, labels, rec: np.ndarray, ts: pd.DataFrame, t_end: float, available: np.ndarray,
+             wear: np.ndarray) -> pd.DataFrame:
     """Parameters, status, counters, final values and metrics, one row per instance."""
     from .enums import FailReason, JointKind, Status
     st = eng.state
@@ -236,7 +238,6 @@ def _summary(eng, params, labels, rec: np.ndarray, ts: pd.DataFrame, t_end: floa
     for k, name in enumerate(METRIC_NAMES):
         summary[f"max_abs_{name}"] = mets[:, k]
     # running maxima of a channel the model lacks are NaN too
-    available = _channel_available(eng.model)
     for name, col in (("dT_root", "dT_root"), ("contact_force", "contact_force"),
                       ("late_contact_force", "contact_force")):
         summary.loc[~available[:, OUTPUT_NAMES.index(col)], f"max_abs_{name}"] = np.nan
@@ -244,7 +245,6 @@ def _summary(eng, params, labels, rec: np.ndarray, ts: pd.DataFrame, t_end: floa
         summary[f"max_{col}"] = ts.groupby("instance")[col].max().reindex(range(n)).to_numpy()
     # clearance joint: impacts, slip and the deepest wear (body frame, angle from body +x)
     clear = eng.model.encoded("joint_kind") == JointKind.CLEARANCE
-    wear = st.wear.to_numpy()[:n]
     angles = wear_bin_angles_deg(wear.shape[1])
     summary["impacts"] = np.where(clear, st.impact_count.to_numpy()[:n], 0)
     summary["slip_distance"] = np.where(clear, st.slip_total.to_numpy()[:n], np.nan)
@@ -262,12 +262,11 @@ def wear_bin_angles_deg(bins: int) -> np.ndarray:
     return np.degrees(-np.pi + (np.arange(bins) + 0.5) * 2 * np.pi / bins)
 
 
-def _wear_profiles(eng) -> pd.DataFrame:
+def _wear_profiles(eng, wear: np.ndarray) -> pd.DataFrame:
     """instance, angle_deg, wear_depth [deg, m] of every clearance-joint instance."""
     from .enums import JointKind
     n = eng.model.n_active
     clear = eng.model.encoded("joint_kind") == JointKind.CLEARANCE
-    wear = eng.state.wear.to_numpy()[:n]
     angles = wear_bin_angles_deg(wear.shape[1])
     rows = [pd.DataFrame({"instance": i, "angle_deg": angles, "wear_depth": wear[i]}) for i in range(n) if clear[i]]
     return pd.concat(rows, ignore_index=True) if rows else pd.DataFrame(columns=["instance", "angle_deg", "wear_depth"])

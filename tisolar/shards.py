@@ -165,20 +165,21 @@ class StudyPlan:
     def shard_count(self, k: int) -> int:
         return min(self.study.chunk_size, self.instance_count - self.starts[k])
 
-    def _checkpoint_problem(self, k: int, paths: dict[str, Path]) -> str | None:
-        """Why the checkpoint of shard k cannot be used (None: it can)."""
+    def _read_checkpoint(self, k: int, paths: dict[str, Path]):
+        """The checkpoint's summary, or why it cannot be used: (summary, None) or (None, why)."""
         missing = [p.name for p in paths.values() if not p.exists()]
         if missing:
-            return f"missing {', '.join(missing)}"
+            return None, f"missing {', '.join(missing)}"
         try:
-            summ = pd.read_parquet(paths["summary"], columns=["instance"])
+            summ = pd.read_parquet(paths["summary"])
         except Exception as e:          # noqa: BLE001 - any unreadable file is re-run, whatever pyarrow raises
-            return f"unreadable summary ({type(e).__name__})"
+            return None, f"unreadable summary ({type(e).__name__})"
         want = list(range(self.starts[k], self.starts[k] + self.shard_count(k)))
-        if summ["instance"].tolist() != want:
-            return f"holds instances {summ['instance'].min()}…{summ['instance'].max()} ({len(summ)} rows), " \
-                   f"the plan needs {want[0]}…{want[-1]} ({len(want)})"
-        return None
+        if "instance" not in summ.columns or summ["instance"].tolist() != want:
+            got = summ["instance"] if "instance" in summ.columns else pd.Series(dtype=float)
+            return None, f"holds instances {got.min()}…{got.max()} ({len(summ)} rows), " \
+                         f"the plan needs {want[0]}…{want[-1]} ({len(want)})"
+        return summ, None
 
     def load_checkpoint(self, k: int) -> Shard | None:
         """The shard from its checkpoint files, if this is a resumed run and they are complete
@@ -201,13 +202,12 @@ class StudyPlan:
                              f"(fingerprint {got.get('fingerprint')} ≠ {self.fingerprint}"
                              + (f": {'; '.join(why)}" if why else "") + "); use a fresh --out, "
                              "or run with the settings that wrote it")
-        problem = self._checkpoint_problem(k, paths)
+        summ, problem = self._read_checkpoint(k, paths)
         if problem is not None:
             if self.stream is not None:
                 self.stream.write(f"[{self.study.name}] checkpoint of shard {k + 1} is incomplete ({problem}): "
                                   "running it again\n")
             return None
-        summ = pd.read_parquet(paths["summary"])
         long = pd.read_parquet(paths["timeseries"])
         wear = pd.read_parquet(paths["wear"])
         return Shard(k, self.starts[k], len(summ), summ, long, wear, worker="checkpoint", from_checkpoint=True)
