@@ -32,6 +32,10 @@ class Model:
         par: struct field (capacity,) with one member per name in :data:`KERNEL_PARAMS`
             (SI units; integer flags/enums for switches).
         mass_pattern: (4, 4) ∫SᵀS dξ of a unit element, shared by all instances.
+        sleeve_wear: the worn sleeve's depth profile the contact meets, B-spline control
+            points on the wear bins (capacity, wear_bin_count) [m]; zero (unworn) after
+            :meth:`load`, set by :meth:`load_sleeve_wear` (:mod:`tisolar.kernels.worn`).
+        sleeve_worn: 1 where an instance's profile is not identically zero (capacity,).
     """
 
     def __init__(self, dims: Dims):
@@ -43,6 +47,8 @@ class Model:
         self.par = ti.types.struct(**members).field(shape=dims.instance_count)
         self.mass_pattern = ti.field(ti.f64, shape=(4, 4))
         self.mass_pattern.from_numpy(element_mass_pattern())
+        self.sleeve_wear = ti.field(ti.f64, shape=(dims.instance_count, dims.wear_bin_count))
+        self.sleeve_worn = ti.field(ti.i32, shape=dims.instance_count)
 
     def load(self, params: list[InstanceParams]) -> None:
         """Write a batch's parameters into slots 0 … len(params) − 1."""
@@ -58,6 +64,28 @@ class Model:
         self.params = list(params)
         self.n_active = len(params)
         self._encoded = {k: np.array([r[k] for r in rows[:self.n_active]]) for k in KERNEL_PARAMS}
+        self.sleeve_wear.fill(0.0)
+        self.sleeve_worn.fill(0)
+        self.sleeve_profile = np.zeros((self.n_active, self.dims.wear_bin_count))
+
+    def load_sleeve_wear(self, profiles) -> None:
+        """Give the loaded instances worn sleeves: ``profiles`` (n_active, wear_bin_count),
+        the wear depth per bin [m] (≥ 0, finite), in the layout of the wear profile a run
+        reports (bin k centred at −π + (k + ½)·2π/bins, body frame). ``None`` unworn."""
+        bins = self.dims.wear_bin_count
+        if profiles is None:
+            profiles = np.zeros((self.n_active, bins))
+        prof = np.asarray(profiles, dtype=np.float64)
+        if prof.shape != (self.n_active, bins):
+            raise ValueError(f"sleeve wear profiles: shape {prof.shape} given, ({self.n_active}, {bins}) "
+                             "(instances, wear.bin_count) required")
+        if not np.all(np.isfinite(prof)) or np.any(prof < 0):
+            raise ValueError("sleeve wear profiles must be finite and >= 0 [m]")
+        full = np.zeros((self.dims.instance_count, bins))
+        full[:self.n_active] = prof
+        self.sleeve_wear.from_numpy(full)
+        self.sleeve_worn.from_numpy((full.max(axis=1) > 0).astype(np.int32))
+        self.sleeve_profile = prof.copy()
 
     def encoded(self, name: str) -> np.ndarray:
         """One kernel parameter of the loaded instances as the kernels see it (host copy), (n_active,)."""

@@ -85,7 +85,7 @@ def _names(params: Sequence[InstanceParams], names: Iterable[str] | None) -> lis
 
 def simulate(params: "InstanceParams | Sequence[InstanceParams] | pd.DataFrame", *, t_end: float,
              output_dt: float = 0.05, arch: str = "cpu", progress: bool = False,
-             names: Iterable[str] | None = None, limits=None) -> SimulationResult:
+             names: Iterable[str] | None = None, limits=None, sleeve_wear=None) -> SimulationResult:
     """Simulate a batch from t = 0 to ``t_end`` [s], all instances in parallel.
 
     Args:
@@ -101,6 +101,10 @@ def simulate(params: "InstanceParams | Sequence[InstanceParams] | pd.DataFrame",
         names: model label per instance (default: the matching preset name or "custom").
         limits: :class:`tisolar.limits.Limits`; a batch whose recorded outputs would exceed
             the memory limit is refused before anything is allocated.
+        sleeve_wear: worn sleeves for clearance-joint instances, (n, wear.bin_count) wear
+            depth per bin [m] in the layout of ``wear_profiles`` (e.g. a previous run's
+            profile, scaled): the contact meets the worn profile (docs/wear.md). The wear
+            this run accumulates starts from zero and is reported apart from it.
     """
     from .engine import get_engine
     from .limits import check_job, estimate_job
@@ -119,6 +123,8 @@ def simulate(params: "InstanceParams | Sequence[InstanceParams] | pd.DataFrame",
                          "compiles its kernels: about a minute cold, seconds from Taichi's cache) …\n")
         sys.stderr.flush()
     eng = get_engine(params, arch=arch)
+    if sleeve_wear is not None:
+        eng.model.load_sleeve_wear(sleeve_wear)
     times = output_times(t_end, output_dt)
     rec, grid, compile_time, wall = _integrate(eng, times, progress, t0)
     available = _channel_available(eng.model)

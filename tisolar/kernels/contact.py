@@ -10,7 +10,10 @@ rate of the root slope.
 """
 import taichi as ti
 
-__all__ = ["ln_normal_force", "friction_factor", "contact_kinematics", "contact_force_local"]
+from .worn import worn_gap
+
+__all__ = ["ln_normal_force", "friction_factor", "relative_motion", "contact_kinematics", "contact_frame",
+           "contact_force_local"]
 
 
 @ti.func
@@ -36,40 +39,83 @@ def friction_factor(vt_abs: ti.f64, v0: ti.f64, v1: ti.f64) -> ti.f64:
 
 
 @ti.func
-def contact_kinematics(x: ti.template(), xd: ti.template(), hx: ti.f64, hy: ti.f64,
-                       rs: ti.f64, rp: ti.f64):
-    """Eccentricity d = r_j − r_i (47), |d|, n (48), δ̇ and the tangential slip speed v_t.
-
-    Returns (d (2,), dist, n (2,), delta_dot, v_t).
-    """
+def relative_motion(x: ti.template(), xd: ti.template(), hx: ti.f64, hy: ti.f64):
+    """Eccentricity d = r_j − r_i (47) [m], its rate ḋ [m/s] (world frame) and the pin's
+    rotation rate ω_p, that of the root slope [rad/s]."""
     c = ti.cos(x[2])
     s = ti.sin(x[2])
     ri = ti.Vector([x[0] + c * hx - s * hy, x[1] + s * hx + c * hy])
     vi = ti.Vector([xd[0] - xd[2] * (s * hx + c * hy), xd[1] + xd[2] * (c * hx - s * hy)])
     d = ti.Vector([x[3], x[4]]) - ri
     dd = ti.Vector([xd[3], xd[4]]) - vi
+    s2 = x[5] * x[5] + x[6] * x[6]
+    omega_p = (x[5] * xd[6] - x[6] * xd[5]) / s2
+    return d, dd, omega_p
+
+
+@ti.func
+def contact_kinematics(x: ti.template(), xd: ti.template(), hx: ti.f64, hy: ti.f64,
+                       rs: ti.f64, rp: ti.f64):
+    """Eccentricity d = r_j − r_i (47), |d|, n (48), δ̇ and the tangential slip speed v_t.
+
+    Returns (d (2,), dist, n (2,), delta_dot, v_t).
+    """
+    d, dd, omega_p = relative_motion(x, xd, hx, hy)
     dist = d.norm()
     n = d / ti.max(dist, 1e-300)
     t = ti.Vector([-n[1], n[0]])
-    s2 = x[5] * x[5] + x[6] * x[6]
-    omega_p = (x[5] * xd[6] - x[6] * xd[5]) / s2
     vt = dd.dot(t) + omega_p * rp - xd[2] * rs
     return d, dist, n, dd.dot(n), vt
 
 
 @ti.func
-def contact_force_local(x: ti.template(), xd: ti.template(), hx: ti.f64, hy: ti.f64,
-                        rs: ti.f64, rp: ti.f64, clearance: ti.f64, k: ti.f64, n_exp: ti.f64,
-                        ce: ti.f64, delta_dot0: ti.f64, cf: ti.f64, v0: ti.f64, v1: ti.f64):
-    """Generalized contact forces on the 7 local coordinates, and F_N, F_T, δ, v_t.
+def contact_frame(x: ti.template(), xd: ti.template(), hx: ti.f64, hy: ti.f64, rs: ti.f64, rp: ti.f64,
+                  clearance: ti.f64, prof: ti.template(), i: ti.i32, bins: ti.i32, worn: ti.i32):
+    """Penetration δ [m], normal n (world), δ̇ [m/s], slip speed v_t [m/s], the sleeve's
+    contact radius R_s + w(φ*) [m], w′(φ*) [m/rad] and the contact direction φ* in the body
+    frame [rad] (worn instances in contact only; 0 otherwise).
+
+    A worn instance (``worn`` = 1) meets the worn profile ``prof`` (:mod:`tisolar.kernels.worn`):
+    the sleeve's contact point is P = h u + h′ t about its centre (h = R_s + w, support
+    point of the worn hole along u = n), so its velocity adds ω_b (h t − h′ u) and
+    δ̇ = n·ḋ + ω_b w′, v_t = t·ḋ + ω_p R_p − ω_b h, the time derivatives of δ and of the
+    contact points. An unworn instance takes the classical frame with the same arithmetic.
+    """
+    d, dist, n, delta_dot, vt = contact_kinematics(x, xd, hx, hy, rs, rp)
+    delta = dist - clearance
+    arm = rs
+    w1 = 0.0
+    phi = 0.0
+    if worn == 1 and dist > clearance:
+        c = ti.cos(x[2])
+        s = ti.sin(x[2])
+        value, phi_w, w, w1_w = worn_gap(prof, i, bins, c * d[0] + s * d[1], -s * d[0] + c * d[1])
+        phi = phi_w
+        w1 = w1_w
+        delta = value - clearance
+        arm = rs + w
+        _d, dd, omega_p = relative_motion(x, xd, hx, hy)
+        n = ti.Vector([ti.cos(phi + x[2]), ti.sin(phi + x[2])])
+        t = ti.Vector([-n[1], n[0]])
+        delta_dot = dd.dot(n) + xd[2] * w1
+        vt = dd.dot(t) + omega_p * rp - xd[2] * arm
+    return delta, n, delta_dot, vt, arm, w1, phi
+
+
+@ti.func
+def contact_force_local(x: ti.template(), hx: ti.f64, hy: ti.f64, rp: ti.f64, delta: ti.f64,
+                        nrm: ti.template(), delta_dot: ti.f64, vt: ti.f64, arm: ti.f64, w1: ti.f64,
+                        k: ti.f64, n_exp: ti.f64, ce: ti.f64, delta_dot0: ti.f64, cf: ti.f64, v0: ti.f64,
+                        v1: ti.f64):
+    """Generalized contact forces on the 7 local coordinates, and F_N, F_T, from the contact
+    frame of :func:`contact_frame`.
 
     The pin force F = −F_N n + F_T t acts at the pin's contact point Q (moment R_p F_T about
     the pin centre, applied through the root slope angle ψ = atan2(s_y, s_x)); its reaction
-    acts at the sleeve's point P (moment −R_s F_T about the sleeve centre) and reaches the
-    body through r_i(x_b, y_b, θ). Virtual work gives the generalized forces below.
+    acts at the sleeve's point P = h n + w′ t about the sleeve centre (moment −h F_T − w′ F_N;
+    h = R_s, w′ = 0 unworn) and reaches the body through r_i(x_b, y_b, θ). Virtual work
+    gives the generalized forces below.
     """
-    d, dist, nrm, delta_dot, vt = contact_kinematics(x, xd, hx, hy, rs, rp)
-    delta = dist - clearance
     fn = ln_normal_force(delta, delta_dot, delta_dot0, k, n_exp, ce)
     ft = -cf * friction_factor(ti.abs(vt), v0, v1) * fn * ti.math.sign(vt)
     tng = ti.Vector([-nrm[1], nrm[0]])
@@ -85,5 +131,5 @@ def contact_force_local(x: ti.template(), xd: ti.template(), hx: ti.f64, hy: ti.
     q[0] = -f[0]
     q[1] = -f[1]
     dri_dth = ti.Vector([-(s * hx + c * hy), c * hx - s * hy])
-    q[2] = -f.dot(dri_dth) - rs * ft
-    return q, fn, ft, delta, vt
+    q[2] = -f.dot(dri_dth) - arm * ft - fn * w1
+    return q, fn, ft

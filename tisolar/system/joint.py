@@ -4,7 +4,7 @@ and the clearance joint — Lankarani–Nikravesh contact with modified Coulomb 
 import taichi as ti
 
 from ..enums import JointKind
-from ..kernels.contact import contact_force_local, contact_kinematics
+from ..kernels.contact import contact_force_local, contact_frame
 from ..kernels.wear import archard_increment
 from .part import Part
 
@@ -63,23 +63,26 @@ class Joint(Part):
     # ------------------------------------------------------------ contact
     @ti.func
     def contact_force(self, i, x, xd):
-        """Contact generalized force on the joint coordinates and (F_N, F_T, δ, v_t, δ̇).
+        """Contact generalized force on the joint coordinates and (F_N, F_T, δ, v_t, δ̇, φ*, h):
+        φ* the contact direction in the body frame and h = R_s + w(φ*) the sleeve's local
+        radius there (worn sleeves; see :func:`tisolar.kernels.contact.contact_frame`).
 
         δ̇⁻ of eq (55) is the value captured at the onset of the current contact; while no
         contact is recorded at the start of the step it is the current δ̇ itself (so the
         onset step uses the factor 1 + 3(1 − c_e²)/4), floored at ``min_impact_velocity``.
         """
         p = self.model.par[i]
-        _, dist, _, dd, _ = contact_kinematics(x, xd, p.body_hinge_x, p.body_hinge_y, p.joint_sleeve_radius,
-                                               p.joint_pin_radius)
+        delta, nrm, dd, vt, arm, w1, phi = contact_frame(
+            x, xd, p.body_hinge_x, p.body_hinge_y, p.joint_sleeve_radius, p.joint_pin_radius, p.joint_clearance,
+            self.model.sleeve_wear, i, self.n_bins, self.model.sleeve_worn[i])
         v0 = self.state.contact_vel0[i]
         if self.state.contact_on[i] == 0:
             v0 = ti.max(dd, p.joint_min_impact_velocity)
-        qf, fn, ft, delta, vt = contact_force_local(
-            x, xd, p.body_hinge_x, p.body_hinge_y, p.joint_sleeve_radius, p.joint_pin_radius, p.joint_clearance,
+        qf, fn, ft = contact_force_local(
+            x, p.body_hinge_x, p.body_hinge_y, p.joint_pin_radius, delta, nrm, dd, vt, arm, w1,
             p.contact_k, p.joint_contact_exponent, p.joint_restitution, v0, p.joint_friction_coefficient,
             p.joint_friction_v0, p.joint_friction_v1)
-        return qf, fn, ft, delta, vt, dd
+        return qf, fn, ft, delta, vt, dd, phi, arm
 
     @ti.func
     def contact_force_derivative(self, i, x, xd, b, wrt_rate):
@@ -97,8 +100,8 @@ class Joint(Part):
             h = 1e-9 * ti.max(1.0, ti.abs(xd[b]))
             vp[b] += h
             vm[b] -= h
-        qp, _, _, _, _, _ = self.contact_force(i, xp, vp)
-        qm, _, _, _, _, _ = self.contact_force(i, xm, vm)
+        qp, _, _, _, _, _, _, _ = self.contact_force(i, xp, vp)
+        qm, _, _, _, _, _, _, _ = self.contact_force(i, xm, vm)
         return (qp - qm) / (2.0 * h)
 
     @ti.func
@@ -111,7 +114,7 @@ class Joint(Part):
         tangents of the LN law, the friction regularisation and the contact kinematics.
         """
         x, xd = self.local(i)
-        qf, _, _, _, _, _ = self.contact_force(i, x, xd)
+        qf, _, _, _, _, _, _, _ = self.contact_force(i, x, xd)
         for a in ti.static(range(7)):
             self.ws.rhs[i, a] -= s * qf[a]
         if with_matrix == 1:
@@ -126,7 +129,7 @@ class Joint(Part):
         """Contact memory, impacts, slip and Archard wear after an accepted step of size h."""
         p = self.model.par[i]
         x, xd = self.local(i)
-        _, fn, _, delta, vt, dd = self.contact_force(i, x, xd)
+        _, fn, _, delta, vt, dd, phi, arm = self.contact_force(i, x, xd)
         if delta > 0.0:
             if self.state.contact_on[i] == 0:
                 self.state.contact_on[i] = 1
@@ -137,7 +140,9 @@ class Joint(Part):
             if fn > 0.0 and slip > 0.0:
                 off = self.hinge_offset_body(i, 3)          # pin centre, sleeve frame
                 ang = ti.atan2(off[1], off[0])
-                archard_increment(self.state.wear, i, self.n_bins, ang, fn, slip, p.wear_k, p.joint_sleeve_radius,
+                if self.model.sleeve_worn[i] == 1:         # a worn sleeve wears where it is touched,
+                    ang = phi                               # with its local radius there
+                archard_increment(self.state.wear, i, self.n_bins, ang, fn, slip, p.wear_k, arm,
                                   p.joint_pin_radius, p.wear_hinge_length, p.e_star)
         else:
             self.state.contact_on[i] = 0

@@ -91,7 +91,7 @@ class Recorder(Part):
         o[_O["dT_mean"]] = t_up_m - t_low_m
         if p.joint_kind == JointKind.CLEARANCE:
             x, xd = self.joint.local(i)
-            _jq, fn, ft, _jd, _jv, _jdd = self.joint.contact_force(i, x, xd)
+            _jq, fn, ft, _jd, _jv, _jdd, _jphi, _jarm = self.joint.contact_force(i, x, xd)
             wmax = 0.0
             for k in range(self.n_bins):
                 wmax = ti.max(wmax, self.state.wear[i, k])

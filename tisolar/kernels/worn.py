@@ -1,0 +1,105 @@
+"""The worn sleeve: a wear-depth profile around the sleeve, fed back into the contact.
+
+The sleeve's local radius in the body frame is R_s + w(φ). The profile w is a periodic
+uniform cubic B-spline whose control points are the wear bins (bin k centred at
+φ_k = −π + (k + ½)·2π/bins): C², never negative and never deeper than the deepest bin
+(convex hull), and it keeps the worn area (each basis integrates to one bin width).
+
+Contact with a nearly conforming pin is decided by support functions (docs/wear.md): the
+disc of radius R_p centred at the eccentricity d (sleeve frame) penetrates the worn hole by
+
+    δ = max_φ [ d·u(φ) − w(φ) ] − c,   u(φ) = (cos φ, sin φ),   c = R_s − R_p,
+
+along the normal u(φ*) at the maximiser φ*. For w ≡ 0 this is the classical δ = |d| − c
+along d/|d|. The gap is exact for a convex worn hole to first order in w (the support
+function of r = R_s + w(φ) is R_s + w + O(w′²/R_s)); a pin of radius ≈ R_s cannot enter a
+groove narrower than itself, so it meets the hole's convex hull, which is what the max over
+directions gives. By the envelope theorem ∂δ/∂d = u(φ*), so the normal force −K δⁿ u(φ*)
+is the gradient of the contact energy (tested).
+"""
+import math
+
+import taichi as ti
+
+__all__ = ["profile_value", "worn_gap", "profile_node_value"]
+
+
+@ti.func
+def profile_value(prof: ti.template(), i: ti.i32, bins: ti.i32, phi: ti.f64):
+    """w(φ), w′(φ), w″(φ) of instance i's profile [m, m/rad, m/rad²], φ in the body frame [rad]."""
+    h = 2.0 * math.pi / bins
+    u = (phi + math.pi) / h - 0.5
+    k = int(ti.floor(u))
+    t = u - k
+    p0 = prof[i, (k - 1 + 2 * bins) % bins]
+    p1 = prof[i, (k + 2 * bins) % bins]
+    p2 = prof[i, (k + 1 + 2 * bins) % bins]
+    p3 = prof[i, (k + 2 + 2 * bins) % bins]
+    s = 1.0 - t
+    w = (p0 * s * s * s + p1 * (3.0 * t * t * t - 6.0 * t * t + 4.0)
+         + p2 * (-3.0 * t * t * t + 3.0 * t * t + 3.0 * t + 1.0) + p3 * t * t * t) / 6.0
+    w1 = (-p0 * s * s + p1 * (3.0 * t * t - 4.0 * t) + p2 * (-3.0 * t * t + 2.0 * t + 1.0) + p3 * t * t) / (2.0 * h)
+    w2 = (p0 * s + p1 * (3.0 * t - 2.0) + p2 * (1.0 - 3.0 * t) + p3 * t) / (h * h)
+    return w, w1, w2
+
+
+@ti.func
+def profile_node_value(prof: ti.template(), i: ti.i32, bins: ti.i32, k: ti.i32) -> ti.f64:
+    """w at the centre of bin k: (P_{k−1} + 4 P_k + P_{k+1}) / 6 [m]."""
+    return (prof[i, (k - 1 + bins) % bins] + 4.0 * prof[i, k] + prof[i, (k + 1) % bins]) / 6.0
+
+
+@ti.func
+def worn_gap(prof: ti.template(), i: ti.i32, bins: ti.i32, dx: ti.f64, dy: ti.f64):
+    """max_φ [d·u(φ) − w(φ)] for the eccentricity d = (dx, dy) in the body frame [m].
+
+    Returns (value [m], φ* [rad], w(φ*) [m], w′(φ*) [m/rad]). Since 0 ≤ w, a direction φ
+    can only win if |d| cos(φ − φ_d) ≥ |d| − w(φ_d), so the bins within that cone around
+    the pin's direction φ_d are scanned (their spline values at the centres), and the best
+    one is refined by Newton on the spline (its second derivative exists: C²), bracketed to
+    its neighbouring bin centres; a fixed count of iterations keeps the result a smooth,
+    deterministic function of d for the finite-difference tangent.
+    """
+    h = 2.0 * math.pi / bins
+    dist = ti.sqrt(dx * dx + dy * dy)
+    phi_d = ti.atan2(dy, dx)
+    w_d, _w1d, _w2d = profile_value(prof, i, bins, phi_d)
+    cos_cone = 1.0 - w_d / ti.max(dist, 1e-300)
+    half = bins // 2
+    if cos_cone > -1.0:
+        half = ti.min(int(ti.ceil(ti.acos(cos_cone) / h)) + 1, bins // 2)
+    k_d = int(ti.round((phi_d + math.pi) / h - 0.5))
+    best_k = (k_d + bins) % bins
+    best = -1e300
+    ch = ti.cos(h)
+    sh = ti.sin(h)
+    phi0 = -math.pi + (k_d - half + 0.5) * h
+    c = ti.cos(phi0)
+    s = ti.sin(phi0)
+    for j in range(2 * half + 1):
+        k = (k_d - half + j + 2 * bins) % bins
+        g = dx * c + dy * s - profile_node_value(prof, i, bins, k)
+        if g > best:
+            best = g
+            best_k = k
+        c_next = c * ch - s * sh                   # rotate to the next bin centre
+        s = s * ch + c * sh
+        c = c_next
+    centre = -math.pi + (best_k + 0.5) * h
+    # the pin's own direction is the exact answer where the profile is flat under it
+    phi = centre
+    if ti.abs(phi_d - centre) <= h or ti.abs(phi_d - centre) >= 2.0 * math.pi - h:
+        phi = centre + (phi_d - centre) - 2.0 * math.pi * ti.round((phi_d - centre) / (2.0 * math.pi))
+    for _it in range(6):
+        w, w1, w2 = profile_value(prof, i, bins, phi)
+        g1 = -dx * ti.sin(phi) + dy * ti.cos(phi) - w1
+        g2 = -dx * ti.cos(phi) - dy * ti.sin(phi) - w2
+        step = 0.0
+        if g2 < 0.0:
+            step = -g1 / g2
+        else:
+            step = 0.25 * h * ti.math.sign(g1)
+        phi = ti.min(ti.max(phi + step, centre - h), centre + h)
+    w, w1, _w2 = profile_value(prof, i, bins, phi)
+    value = dx * ti.cos(phi) + dy * ti.sin(phi) - w
+    return value, phi, w, w1
