@@ -92,18 +92,29 @@ def test_constraint_columns_are_jacobian_transpose(rng):
             assert mat[i][nq + 2, nq + 2] == 1.0 and not np.any(rows[2])
 
 
+@pytest.mark.parametrize("worn", [False, True])
 @pytest.mark.parametrize("slip", [0.0, 5e-4, 5e-3])   # stick, friction ramp of eq (58), sliding
-def test_clearance_contact_tangent(rng, slip):
+def test_clearance_contact_tangent(rng, slip, worn):
     p = preset("CJ-T-M")
     eng = get_engine([p])
     ig, st = eng.integrator, eng.state
     ig.initialize()
+    ang = 1.1
+    depth = 0.0
+    if worn:   # the pin on the flank of a 20 µm groove centred 0.1 rad away (body frame = world at θ = 0)
+        bins = eng.dims.wear_bin_count
+        ph = -math.pi + (np.arange(bins) + 0.5) * 2 * math.pi / bins - (ang + 0.1)
+        prof = 20e-6 * np.exp(-0.5 * (ph / 0.15) ** 2)
+        eng.model.load_sleeve_wear(prof[None])
+        depth = 20e-6 * math.exp(-0.5 * (0.1 / 0.15) ** 2)
+        # a contact in progress (δ̇⁻ fixed): the LN damping enters the rate tangent too
+        st.contact_on.from_numpy(np.ones(eng.dims.instance_count, np.int32))
+        st.contact_vel0.from_numpy(np.full(eng.dims.instance_count, 0.01))
     q = st.q.to_numpy()
     v = st.v.to_numpy()
     nq = eng.dims.q_count
-    ang = 1.1
     pen = 1e-5                                     # 10 µm into the sleeve wall
-    shift = (p.joint.clearance + pen) * np.array([math.cos(ang), math.sin(ang)])
+    shift = (p.joint.clearance + depth + pen) * np.array([math.cos(ang), math.sin(ang)])
     for k in range((nq - 3) // 4):
         q[0, 3 + 4 * k: 5 + 4 * k] += shift
     v[0, :] = 1e-3 * rng.standard_normal(nq)

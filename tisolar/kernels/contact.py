@@ -72,13 +72,13 @@ def contact_kinematics(x: ti.template(), xd: ti.template(), hx: ti.f64, hy: ti.f
 def contact_frame(x: ti.template(), xd: ti.template(), hx: ti.f64, hy: ti.f64, rs: ti.f64, rp: ti.f64,
                   clearance: ti.f64, prof: ti.template(), i: ti.i32, bins: ti.i32, worn: ti.i32):
     """Penetration δ [m], normal n (world), δ̇ [m/s], slip speed v_t [m/s], the sleeve's
-    contact radius R_s + w(φ*) [m], w′(φ*) [m/rad] and the contact direction φ* in the body
+    contact radius h = R_s + H(φ*) [m], H′(φ*) [m/rad] and the contact direction φ* in the body
     frame [rad] (worn instances in contact only; 0 otherwise).
 
     A worn instance (``worn`` = 1) meets the worn profile ``prof`` (:mod:`tisolar.kernels.worn`):
-    the sleeve's contact point is P = h u + h′ t about its centre (h = R_s + w, support
-    point of the worn hole along u = n), so its velocity adds ω_b (h t − h′ u) and
-    δ̇ = n·ḋ + ω_b w′, v_t = t·ḋ + ω_p R_p − ω_b h, the time derivatives of δ and of the
+    the sleeve's contact point is P = h u + h′ t about its centre (h = R_s + H(φ*), the
+    support point of the worn hole along u = n), so its velocity adds ω_b (h t − h′ u) and
+    δ̇ = n·ḋ + ω_b H′, v_t = t·ḋ + ω_p R_p − ω_b h, the time derivatives of δ and of the
     contact points. An unworn instance takes the classical frame with the same arithmetic.
     """
     d, dist, n, delta_dot, vt = contact_kinematics(x, xd, hx, hy, rs, rp)
@@ -89,7 +89,7 @@ def contact_frame(x: ti.template(), xd: ti.template(), hx: ti.f64, hy: ti.f64, r
     if worn == 1 and dist > clearance:
         c = ti.cos(x[2])
         s = ti.sin(x[2])
-        value, phi_w, w, w1_w = worn_gap(prof, i, bins, c * d[0] + s * d[1], -s * d[0] + c * d[1])
+        value, phi_w, w, w1_w = worn_gap(prof, i, bins, rs, c * d[0] + s * d[1], -s * d[0] + c * d[1])
         phi = phi_w
         w1 = w1_w
         delta = value - clearance
@@ -112,8 +112,8 @@ def contact_force_local(x: ti.template(), hx: ti.f64, hy: ti.f64, rp: ti.f64, de
 
     The pin force F = −F_N n + F_T t acts at the pin's contact point Q (moment R_p F_T about
     the pin centre, applied through the root slope angle ψ = atan2(s_y, s_x)); its reaction
-    acts at the sleeve's point P = h n + w′ t about the sleeve centre (moment −h F_T − w′ F_N;
-    h = R_s, w′ = 0 unworn) and reaches the body through r_i(x_b, y_b, θ). Virtual work
+    acts at the sleeve's point P = h n + h′ t about the sleeve centre (moment −h F_T − h′ F_N;
+    ``arm`` h = R_s and ``w1`` h′ = 0 unworn) and reaches the body through r_i(x_b, y_b, θ). Virtual work
     gives the generalized forces below.
     """
     fn = ln_normal_force(delta, delta_dot, delta_dot0, k, n_exp, ce)

@@ -8,20 +8,22 @@ uniform cubic B-spline whose control points are the wear bins (bin k centred at
 Contact with a nearly conforming pin is decided by support functions (docs/wear.md): the
 disc of radius R_p centred at the eccentricity d (sleeve frame) penetrates the worn hole by
 
-    δ = max_φ [ d·u(φ) − w(φ) ] − c,   u(φ) = (cos φ, sin φ),   c = R_s − R_p,
+    δ = max_φ [ d·u(φ) − H(φ) ] − c,   u(φ) = (cos φ, sin φ),   c = R_s − R_p,
 
-along the normal u(φ*) at the maximiser φ*. For w ≡ 0 this is the classical δ = |d| − c
-along d/|d|. The gap is exact for a convex worn hole to first order in w (the support
-function of r = R_s + w(φ) is R_s + w + O(w′²/R_s)); a pin of radius ≈ R_s cannot enter a
-groove narrower than itself, so it meets the hole's convex hull, which is what the max over
-directions gives. By the envelope theorem ∂δ/∂d = u(φ*), so the normal force −K δⁿ u(φ*)
-is the gradient of the contact energy (tested).
+along the normal u(φ*) at the maximiser φ*, where R_s + H(φ) is the support function of the
+worn hole r(φ) = R_s + w(φ): H = w + w′²/(2 (R_s + w)) to second order in the profile's
+slope (the support point of a polar curve lies at ψ ≈ φ + r′/r). For w ≡ 0 this is the
+classical δ = |d| − c along d/|d|; for a hole that is an eccentric circle it is exact to
+O(w′³/R_s²) (validation record). A pin of radius ≈ R_s cannot enter a groove narrower than
+itself, so it meets the hole's convex hull, which is what the max over directions gives.
+By the envelope theorem ∂δ/∂d = u(φ*), so the normal force −K δⁿ u(φ*) is the gradient of
+the contact energy (tested).
 """
 import math
 
 import taichi as ti
 
-__all__ = ["profile_value", "worn_gap", "profile_node_value"]
+__all__ = ["profile_value", "profile_node_value", "support_depth", "worn_gap"]
 
 
 @ti.func
@@ -50,10 +52,22 @@ def profile_node_value(prof: ti.template(), i: ti.i32, bins: ti.i32, k: ti.i32) 
 
 
 @ti.func
-def worn_gap(prof: ti.template(), i: ti.i32, bins: ti.i32, dx: ti.f64, dy: ti.f64):
-    """max_φ [d·u(φ) − w(φ)] for the eccentricity d = (dx, dy) in the body frame [m].
+def support_depth(prof: ti.template(), i: ti.i32, bins: ti.i32, rs: ti.f64, phi: ti.f64):
+    """H(φ) = w + w′²/(2 (R_s + w)) [m], its derivative H′ [m/rad], an approximation of H″
+    (w″, for Newton steps only) and w(φ) [m]."""
+    w, w1, w2 = profile_value(prof, i, bins, phi)
+    r = rs + w
+    hd = w + 0.5 * w1 * w1 / r
+    hd1 = w1 + w1 * w2 / r - 0.5 * w1 * w1 * w1 / (r * r)
+    return hd, hd1, w2, w
 
-    Returns (value [m], φ* [rad], w(φ*) [m], w′(φ*) [m/rad]). Since 0 ≤ w, a direction φ
+
+@ti.func
+def worn_gap(prof: ti.template(), i: ti.i32, bins: ti.i32, rs: ti.f64, dx: ti.f64, dy: ti.f64):
+    """max_φ [d·u(φ) − H(φ)] for the eccentricity d = (dx, dy) in the body frame [m].
+
+    Returns (value [m], φ* [rad], H(φ*) [m], H′(φ*) [m/rad]): R_s + H and H′ are the sleeve
+    contact point's normal and tangential offsets from the sleeve centre. Since 0 ≤ w, a direction φ
     can only win if |d| cos(φ − φ_d) ≥ |d| − w(φ_d), so the bins within that cone around
     the pin's direction φ_d are scanned (their spline values at the centres), and the best
     one is refined by Newton on the spline (its second derivative exists: C²), bracketed to
@@ -63,7 +77,7 @@ def worn_gap(prof: ti.template(), i: ti.i32, bins: ti.i32, dx: ti.f64, dy: ti.f6
     h = 2.0 * math.pi / bins
     dist = ti.sqrt(dx * dx + dy * dy)
     phi_d = ti.atan2(dy, dx)
-    w_d, _w1d, _w2d = profile_value(prof, i, bins, phi_d)
+    w_d, _h1d, _h2d, _wd = support_depth(prof, i, bins, rs, phi_d)
     cos_cone = 1.0 - w_d / ti.max(dist, 1e-300)
     half = bins // 2
     if cos_cone > -1.0:
@@ -91,7 +105,7 @@ def worn_gap(prof: ti.template(), i: ti.i32, bins: ti.i32, dx: ti.f64, dy: ti.f6
     if ti.abs(phi_d - centre) <= h or ti.abs(phi_d - centre) >= 2.0 * math.pi - h:
         phi = centre + (phi_d - centre) - 2.0 * math.pi * ti.round((phi_d - centre) / (2.0 * math.pi))
     for _it in range(6):
-        w, w1, w2 = profile_value(prof, i, bins, phi)
+        _hd, w1, w2, _w = support_depth(prof, i, bins, rs, phi)
         g1 = -dx * ti.sin(phi) + dy * ti.cos(phi) - w1
         g2 = -dx * ti.cos(phi) - dy * ti.sin(phi) - w2
         step = 0.0
@@ -100,6 +114,6 @@ def worn_gap(prof: ti.template(), i: ti.i32, bins: ti.i32, dx: ti.f64, dy: ti.f6
         else:
             step = 0.25 * h * ti.math.sign(g1)
         phi = ti.min(ti.max(phi + step, centre - h), centre + h)
-    w, w1, _w2 = profile_value(prof, i, bins, phi)
-    value = dx * ti.cos(phi) + dy * ti.sin(phi) - w
-    return value, phi, w, w1
+    hd, hd1, _h2, _w = support_depth(prof, i, bins, rs, phi)
+    value = dx * ti.cos(phi) + dy * ti.sin(phi) - hd
+    return value, phi, hd, hd1

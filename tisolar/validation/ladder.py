@@ -18,6 +18,7 @@ from ..params import InstanceParams, preset
 from ..files import write_text
 from ..thermal import steady_curvature
 from .contact_cases import CONTACT_CASES
+from .wear_cases import WEAR_CASES
 from .instances import cantilever_params, free_floating_params
 from .records import Record
 from .references import arc_tip, cantilever_frequencies, elastica_tip, thermal_column_reference
@@ -295,6 +296,7 @@ CASES: dict[str, Callable] = {
     "thermal_transient": case_thermal_transient,
 }
 CASES.update(CONTACT_CASES)
+CASES.update(WEAR_CASES)
 
 
 def _plots(ctx: dict, out: Path) -> list[str]:
