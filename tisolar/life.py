@@ -1,0 +1,333 @@
+"""Wear over a mission: duty cycles on a worn sleeve, their wear extrapolated over many cycles.
+
+Each instance (one hinge of a study) repeats, update after update:
+
+1. simulate one **duty cycle** (by default the base model over ``t_end``: the manoeuvre and
+   the sunrise) from the same initial state, with the sleeve worn by the profile W reached
+   so far (the contact meets it, :mod:`tisolar.kernels.worn`);
+2. take the cycle's wear profile ΔW and **extrapolate** it over N cycles,
+   N = ⌊β c / max ΔW⌋ bounded to [1, cycles left], so that the profile changes by at most
+   the fraction β (``max_update_fraction``) of the clearance c per update;
+3. W ← W + N ΔW, cycles ← cycles + N,
+
+until the mission's cycle count. This is the iterative wear scheme of the wear literature
+(geometry update with cycle extrapolation; Mukras et al. 2010, Flores 2009) with explicit
+Euler in the cycle count: its error shrinks with β (validation record
+``life_extrapolation_convergence``). Every cycle restarts from the same initial state, so
+instances stay independent and an update is resumable from (W, cycles) alone: each update
+is a checkpoint. Only the sleeve wears (the pin is hardened steel, the sleeve brass; Archard's
+H is the softer surface's hardness). docs/wear.md.
+"""
+from __future__ import annotations
+
+import json
+import math
+import sys
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+import pandas as pd
+
+from .files import read_parquet_metadata, write_atomic, write_parquet, write_text
+
+__all__ = ["LifeSettings", "LifeResult", "LifeError", "extrapolate_wear", "run_life", "CYCLE_COLUMNS"]
+
+
+class LifeError(ValueError):
+    """A life study cannot run as asked."""
+
+
+@dataclass(frozen=True)
+class LifeSettings:
+    """How a mission is extrapolated.
+
+    Attributes:
+        cycles: the mission's duty cycles (e.g. 1e5 sunrises with a manoeuvre each) [-].
+        max_update_fraction: β, the most the wear profile may change in one update, as a
+            fraction of the instance's clearance [-].
+        max_updates: the most updates an instance may take (a guard: the mission needs about
+            (final depth)/(β c) of them) [-].
+        smoothing_deg: σ of the periodic Gaussian that smooths a cycle's wear increment
+            before it is extrapolated [deg] (0: none). One cycle's impacts are one sample of
+            a chaotic sequence (single impacts scatter ±10 %, docs/clearance.md): their
+            bin-scale pattern does not repeat from cycle to cycle, and multiplied by 10⁴–10⁵
+            cycles it would carve a comb the pin — nearly as wide as the sleeve — cannot
+            follow. The smoothing keeps the worn area (docs/wear.md).
+    """
+    cycles: float
+    max_update_fraction: float = 0.01
+    max_updates: int = 200
+    smoothing_deg: float = 5.0
+
+    def __post_init__(self):
+        for name, v, lo in (("cycles", self.cycles, 1), ("max_update_fraction", self.max_update_fraction, 0)):
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or not v > 0 or v < lo:
+                raise LifeError(f"life.{name} = {v!r} is invalid: a finite number >= {lo} (and > 0) is required")
+        if self.max_update_fraction > 0.5:
+            raise LifeError(f"life.max_update_fraction = {self.max_update_fraction!r}: at most 0.5 of the clearance "
+                            "per update (the extrapolation is explicit; 0.01 is the default)")
+        if isinstance(self.smoothing_deg, bool) or not isinstance(self.smoothing_deg, (int, float)) \
+                or not math.isfinite(self.smoothing_deg) or not 0 <= self.smoothing_deg <= 90:
+            raise LifeError(f"life.smoothing_deg = {self.smoothing_deg!r} is invalid: 0 … 90 degrees")
+        if isinstance(self.max_updates, bool) or not isinstance(self.max_updates, int) or self.max_updates < 1:
+            raise LifeError(f"life.max_updates = {self.max_updates!r} is invalid: an integer >= 1 is required")
+
+
+CYCLE_COLUMNS = ("status", "fail_reason", "max_abs_contact_force", "max_abs_body_theta", "attitude_max_after_settle",
+                 "attitude_rms_after_settle", "tip_rms_after_settle", "impacts", "slip_distance")
+"""Metrics of each simulated duty cycle kept in the updates table (when the cycle has them)."""
+
+
+def smooth_profile(profile: np.ndarray, sigma_deg: float) -> np.ndarray:
+    """Periodic Gaussian smoothing of profiles (…, bins) with σ [deg]; keeps each profile's sum
+    (the worn area) and its non-negativity."""
+    prof = np.asarray(profile, float)
+    if sigma_deg <= 0:
+        return prof.copy()
+    bins = prof.shape[-1]
+    k = np.fft.rfftfreq(bins, d=1.0 / bins)                  # cycles per revolution
+    sigma = math.radians(sigma_deg)
+    gain = np.exp(-0.5 * (sigma * k) ** 2)                    # the Fourier transform of the periodic Gaussian
+    out = np.fft.irfft(np.fft.rfft(prof, axis=-1) * gain, n=bins, axis=-1)
+    return np.maximum(out, 0.0) * (prof.sum(axis=-1, keepdims=True) / np.maximum(
+        np.maximum(out, 0.0).sum(axis=-1, keepdims=True), 1e-300))
+
+
+def extrapolate_wear(cycle: Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, list[dict]]],
+                     clearance: np.ndarray, bins: int, settings: LifeSettings, *, state=None,
+                     on_update: Callable[[dict], None] | None = None) -> dict:
+    """The extrapolation loop, for any duty cycle.
+
+    Args:
+        cycle: ``cycle(active, W)`` → (ΔW (len(active), bins) [m], one dict of metrics per
+            active instance, with ``status``): one duty cycle of the instances ``active``
+            (indices) on the sleeves ``W`` (len(active), bins) [m].
+        clearance: (n,) nominal clearances c [m].
+        state: a checkpoint to continue from (``W``, ``cycles``, ``updates``, ``failed``,
+            ``rows`` and ``profiles``, the profile after each row's update).
+        on_update: called with the state after every update (the checkpoint writer).
+
+    Returns the final state: ``W`` (n, bins), ``cycles`` (n,), ``updates`` (n,), ``failed``
+    (n,), ``rows`` (one dict per instance and update) and ``profiles`` (W after each row).
+    """
+    c = np.asarray(clearance, float)
+    n = len(c)
+    if state is None:
+        state = dict(W=np.zeros((n, bins)), cycles=np.zeros(n), updates=np.zeros(n, int),
+                     failed=np.zeros(n, bool), rows=[], profiles=[])
+    W, done, upd, failed, rows = state["W"], state["cycles"], state["updates"], state["failed"], state["rows"]
+    target = float(settings.cycles)
+    while True:
+        active = np.nonzero((done < target) & ~failed & (upd < settings.max_updates))[0]
+        if not len(active):
+            break
+        raw, metrics = cycle(active, W[active])
+        raw = np.asarray(raw, float)
+        dW = smooth_profile(raw, settings.smoothing_deg)
+        peak = dW.max(axis=1)
+        for j, i in enumerate(active):
+            ok = metrics[j].get("status", "finished") == "finished" and np.all(np.isfinite(dW[j]))
+            left = target - done[i]
+            if not ok:
+                n_upd = 0.0
+                failed[i] = True
+            elif peak[j] > 0:
+                n_upd = float(min(left, max(1.0, math.floor(settings.max_update_fraction * c[i] / peak[j]))))
+            else:
+                n_upd = left                    # a cycle that does not wear: the rest of the mission at once
+            depth0 = float(W[i].max())
+            if ok:
+                W[i] += n_upd * dW[j]
+            rows.append(dict(instance=int(i), update=int(upd[i]), cycles_start=float(done[i]),
+                             cycles_in_update=n_upd, cycles_end=float(done[i] + n_upd),
+                             wear_depth_start=depth0, effective_clearance_start=float(c[i] + depth0),
+                             cycle_wear_depth=float(peak[j]), cycle_wear_depth_raw=float(raw[j].max()),
+                             wear_depth_end=float(W[i].max()),
+                             effective_clearance_end=float(c[i] + W[i].max()),
+                             **{k: v for k, v in metrics[j].items() if k in CYCLE_COLUMNS}))
+            state["profiles"].append(W[i].copy())
+            done[i] += n_upd
+            upd[i] += 1
+        if on_update is not None:
+            on_update(state)
+    return state
+
+
+@dataclass
+class LifeResult:
+    """``updates`` (one row per instance and update: cycles, depths, effective clearance and
+    the duty cycle's metrics), ``profiles`` (instance, update, cycles_end, angle_deg,
+    wear_depth: the profile after each update), ``summary`` (per instance: its parameters,
+    the mission's wear, and how wear rate and jitter grew from the first cycle to the last)."""
+    updates: pd.DataFrame
+    profiles: pd.DataFrame
+    summary: pd.DataFrame
+    metadata: dict
+    wall_time: float = 0.0
+    files: dict = field(default_factory=dict)
+
+    def save(self, out_dir) -> dict[str, Path]:
+        out = Path(out_dir)
+        return {name: write_parquet(getattr(self, name), out / f"life_{name}.parquet", self.metadata)
+                for name in ("updates", "profiles", "summary")}
+
+
+def _cycle_runner(study, instances, arch, progress, stream):
+    """The duty cycle of a study's instances: :func:`tisolar.simulate` over ``t_end`` on the
+    given sleeves, then the wear profile and the cycle metrics."""
+    from .runner import simulate
+    from .tables import instance_metrics
+
+    def cycle(active, W):
+        res = simulate([instances[i] for i in active], t_end=study.t_end, output_dt=study.output_dt, arch=arch,
+                       sleeve_wear=W, names=[str(study.name)] * len(active))
+        s = res.summary
+        m = instance_metrics(res.timeseries, settle_time=study.settle_time,
+                             attitude_threshold=study.attitude_threshold,
+                             settle_by=study.settle_by if study.settle_by is not None else study.t_end)
+        s = s.merge(m, on="instance", how="left")
+        prof = res.wear_profiles
+        dW = np.zeros_like(W)
+        for j, (_, g) in enumerate(prof.groupby("instance", sort=True)):
+            dW[j] = g["wear_depth"].to_numpy()
+        rows = [{k: r[k] for k in CYCLE_COLUMNS if k in s.columns} for r in s.to_dict("records")]
+        if progress:
+            stream.write(f"[tisolar life] cycle of {len(active)} instances: {res.wall_time:.1f} s wall\n")
+            stream.flush()
+        return dW, rows
+    return cycle
+
+
+def _fingerprint(study, settings: LifeSettings) -> str:
+    import hashlib
+    blob = json.dumps(dict(study=study.fingerprint(), life=asdict(settings)), sort_keys=True, default=str)
+    return hashlib.sha256(blob.encode()).hexdigest()[:16]
+
+
+def _write_checkpoint(folder: Path, state: dict, fp: str, bins: int) -> None:
+    k = int(state["updates"].max())
+    write_atomic(folder / f"update_{k:04d}.npz",
+                 lambda tmp: np.savez(tmp, W=state["W"], cycles=state["cycles"], updates=state["updates"],
+                                      failed=state["failed"], profiles=np.array(state["profiles"]).reshape(-1, bins)))
+    write_parquet(pd.DataFrame(state["rows"]), folder / f"update_{k:04d}_rows.parquet", dict(fingerprint=fp))
+
+
+def _read_checkpoint(folder: Path, fp: str, n: int, bins: int, stream) -> dict | None:
+    """The latest complete, matching checkpoint, or None; a damaged one is skipped."""
+    for f in sorted(folder.glob("update_*.npz"), reverse=True):
+        rows_file = f.with_name(f.stem + "_rows.parquet")
+        try:
+            if read_parquet_metadata(rows_file).get("fingerprint") != fp:
+                raise LifeError(f"{folder} holds the checkpoints of another life study (fingerprint differs); "
+                                "choose another --out")
+            with np.load(f) as z:
+                state = dict(W=z["W"].copy(), cycles=z["cycles"].copy(), updates=z["updates"].copy(),
+                             failed=z["failed"].copy(), profiles=list(z["profiles"].copy()))
+            state["rows"] = pd.read_parquet(rows_file).to_dict("records")
+            if state["W"].shape != (n, bins) or len(state["profiles"]) != len(state["rows"]):
+                raise ValueError("it does not match the study's instances")
+            return state
+        except LifeError:
+            raise
+        except Exception as e:           # a half-written or damaged checkpoint: take the one before
+            stream.write(f"[tisolar life] skipping damaged checkpoint {f.name} ({e})\n")
+    return None
+
+
+def run_life(study, settings: LifeSettings, *, arch: str | None = None, out_dir=None, resume: bool = False,
+             progress: bool = True, stream=None, force: bool = False, cycle=None) -> LifeResult:
+    """Run a life study: the instances of ``study`` (an :class:`tisolar.ensemble.EnsembleStudy`
+    whose ``t_end`` is the duty cycle's duration) over ``settings.cycles`` cycles.
+
+    With ``out_dir`` the folder is held for the run and every update is a checkpoint
+    (``out_dir/life/``); ``resume=True`` continues from the latest one (same study and
+    settings only). ``cycle`` replaces the simulated duty cycle (see :func:`extrapolate_wear`).
+    """
+    from .params.instance import InstanceParams  # noqa: F401  (params are validated by the study)
+    stream = stream or sys.stderr
+    t0 = time.perf_counter()
+    study.validate()
+    instances = study.instances()
+    kinds = {p.joint.kind for p in instances}
+    if kinds != {"clearance"}:
+        raise LifeError(f"a life study needs clearance joints (joint.kind = 'clearance'); got {sorted(kinds)}")
+    bins = instances[0].wear.bin_count
+    clearance = np.array([p.joint.clearance for p in instances])
+    fp = _fingerprint(study, settings)
+    holder = None
+    state = None
+    ckpt = None
+    if out_dir is not None:
+        from .outdir import OutDir
+        out = Path(out_dir)
+        holder = OutDir(out, "life", identity=fp, force=force).acquire(name=study.name)
+        ckpt = out / "life"
+        ckpt.mkdir(exist_ok=True)
+        if any(ckpt.glob("update_*.npz")):
+            if not resume:
+                holder.release()
+                raise LifeError(f"{ckpt} holds the checkpoints of an earlier run: pass --resume to continue it, "
+                                "or choose another --out")
+            state = _read_checkpoint(ckpt, fp, len(instances), bins, stream)
+            if state is not None and progress:
+                stream.write(f"[tisolar life] resuming after {int(state['updates'].max())} updates\n")
+    try:
+        run_cycle = cycle or _cycle_runner(study, instances, arch or study.arch, progress, stream)
+
+        def on_update(st):
+            if ckpt is not None:
+                _write_checkpoint(ckpt, st, fp, bins)
+            if progress:
+                frac = np.minimum(st["cycles"] / settings.cycles, 1).mean()
+                stream.write(f"[tisolar life] update {int(st['updates'].max())}: {frac:.1%} of the mission "
+                             f"(mean), deepest wear {st['W'].max():.3g} m, {time.perf_counter() - t0:.0f} s\n")
+                stream.flush()
+        state = extrapolate_wear(run_cycle, clearance, bins, settings, state=state, on_update=on_update)
+        res = _result(study, settings, instances, state, bins, fp, time.perf_counter() - t0)
+        if out_dir is not None:
+            res.files = res.save(out_dir)
+        return res
+    finally:
+        if holder is not None:
+            holder.release()
+
+
+def _result(study, settings, instances, state, bins, fp, wall) -> LifeResult:
+    from .params.table import table_from_instances
+    from .provenance import provenance
+    from .runner import wear_bin_angles_deg
+    updates = pd.DataFrame(state["rows"]).sort_values(["instance", "update"], kind="stable").reset_index(drop=True)
+    angles = wear_bin_angles_deg(bins)
+    W = state["W"]
+    rows = pd.DataFrame(state["rows"])
+    P = np.array(state["profiles"]).reshape(-1, bins)
+    profiles = pd.DataFrame({"instance": np.repeat(rows["instance"].to_numpy(), bins),
+                             "update": np.repeat(rows["update"].to_numpy(), bins),
+                             "cycles_end": np.repeat(rows["cycles_end"].to_numpy(), bins),
+                             "angle_deg": np.tile(angles, len(rows)), "wear_depth": P.reshape(-1)})
+    profiles = profiles.sort_values(["instance", "update"], kind="stable").reset_index(drop=True)
+    summary = table_from_instances(instances)
+    summary.insert(0, "instance", np.arange(len(instances)))
+    for col in study.params.columns:          # the user's own columns, as given
+        if col not in summary.columns:
+            summary[col] = study.params[col].to_numpy()
+    g = updates.groupby("instance", sort=True)
+    first, last = g.first(), g.last()
+    summary["mission_cycles"] = state["cycles"]
+    summary["updates"] = state["updates"]
+    summary["life_status"] = np.where(state["failed"], "failed",
+                                      np.where(state["cycles"] >= settings.cycles, "finished", "max_updates"))
+    summary["life_wear_depth"] = W.max(axis=1)
+    summary["life_effective_clearance"] = summary["joint.clearance"] + W.max(axis=1)
+    summary["wear_rate_growth"] = (last["cycle_wear_depth"] / first["cycle_wear_depth"]).reindex(summary["instance"]).to_numpy()
+    for col in ("attitude_rms_after_settle", "max_abs_contact_force"):
+        if col in updates.columns:
+            summary[f"{col}_first"] = first[col].reindex(summary["instance"]).to_numpy()
+            summary[f"{col}_last"] = last[col].reindex(summary["instance"]).to_numpy()
+            summary[f"{col}_growth"] = summary[f"{col}_last"] / summary[f"{col}_first"]
+    meta = dict(provenance(arch=study.arch), study=study.name, fingerprint=fp, duty_cycle_s=study.t_end,
+                life=asdict(settings), wall_time_s=wall)
+    return LifeResult(updates=updates, profiles=profiles, summary=summary, metadata=meta, wall_time=wall)
