@@ -7,6 +7,8 @@ import numpy as np
 import taichi as ti
 
 from ..kernels.contact import contact_force_local, contact_frame
+from ..kernels.wear import archard_increment
+from ..kernels.worn import profile_value
 from .records import Record
 
 __all__ = ["WEAR_CASES", "worn_contact", "MAX_PROBE_BINS"]
@@ -155,3 +157,136 @@ def case_worn_geometry(ctx):
 WEAR_CASES = {
     "worn_geometry": case_worn_geometry,
 }
+
+
+_geo = _dw = None
+
+
+def _ensure_cycle_fields(bins):
+    global _geo, _dw
+    if _geo is None or _geo.shape[1] != bins:
+        from .. import backend
+        backend.init(backend.current_arch() or "cpu")
+        _geo = ti.field(ti.f64, shape=(1, bins))
+        _dw = ti.field(ti.f64, shape=(1, bins))
+
+
+@ti.kernel
+def _rotating_load_cycle(bins: ti.i32, fn: ti.f64, slip_per_bin: ti.f64, k_over_h: ti.f64, rs: ti.f64, rp: ti.f64,
+                         length: ti.f64, e_star: ti.f64):
+    """One cycle of a load F that turns once around the sleeve, slipping s/bins at each bin
+    centre, pressed with the Hertz pressure of the sleeve's local radius R_s + w(φ)."""
+    for _ in range(1):
+        for k in range(bins):
+            phi = -math.pi + (k + 0.5) * 2.0 * math.pi / bins
+            w, _w1, _w2 = profile_value(_geo, 0, bins, phi)
+            archard_increment(_dw, 0, bins, phi, fn, slip_per_bin, k_over_h, rs + w, rp, length, e_star)
+
+
+def archard_rotating_load_depth(cycles, *, fn, slip, k_over_h, rs, rp, length, e_star):
+    """Closed form of the uniform wear depth h(N) under a rotating load: Archard with the
+    conforming Hertz peak pressure p₀(h) = √(F E* (c + h) / (π L R_p (R_s + h))) (the
+    clearance grows with the wear) gives dh/dN = A √((c + h)/(R_s + h)), A = (K/H) s √(F E*/(π L R_p)),
+    so N(h) = [G(c + h) − G(c)]/A with G(u) = √(u (u + R_p)) + R_p ln(√u + √(u + R_p))."""
+    from scipy.optimize import brentq
+    c = rs - rp
+    a = k_over_h * slip * math.sqrt(fn * e_star / (math.pi * length * rp))
+
+    def g(u):
+        return math.sqrt(u * (u + rp)) + rp * math.log(math.sqrt(u) + math.sqrt(u + rp))
+    return brentq(lambda h: (g(c + h) - g(c)) / a - cycles, 0.0, 10 * rs, xtol=1e-18, rtol=1e-14)
+
+
+def case_life_archard(ctx):
+    """(a) Constant load and slip over N cycles: the life loop on a rotating-load duty cycle
+    against Archard's closed form with the growing clearance."""
+    from ..life import LifeSettings, extrapolate_wear
+    bins, fn, slip = 360, 1.0, 0.05
+    k_w, hard, rs, rp, length = 6e-4, 0.93e9, 0.0102, 0.01, 0.05
+    e_star = 1.0 / ((1 - 0.3 ** 2) / 2.07e11 + (1 - 0.34 ** 2) / 9.6e10)
+    _ensure_cycle_fields(bins)
+    kh = k_w / hard
+
+    def cycle(active, W):
+        out = np.zeros_like(W)
+        for j in range(len(active)):
+            _geo.from_numpy(W[j][None])
+            _dw.fill(0.0)
+            _rotating_load_cycle(bins, fn, slip / bins, kh, rs, rp, length, e_star)
+            out[j] = _dw.to_numpy()[0]
+        return out, [dict(status="finished")] * len(active)
+    c = rs - rp
+    per_cycle = archard_rotating_load_depth(1.0, fn=fn, slip=slip / bins, k_over_h=kh, rs=rs, rp=rp,
+                                            length=length, e_star=e_star)
+    cycles = float(round(0.5 * c / per_cycle))              # the sleeve wears half a clearance
+    recs = []
+    errs = {}
+    for beta in (0.01, 0.005):
+        st = extrapolate_wear(cycle, np.array([c]), bins, LifeSettings(cycles=cycles, max_update_fraction=beta,
+                                                                        max_updates=1000))
+        depth = float(st["W"].max())
+        ref = archard_rotating_load_depth(cycles, fn=fn, slip=slip / bins, k_over_h=kh, rs=rs, rp=rp,
+                                          length=length, e_star=e_star)
+        errs[beta] = (depth - ref) / ref
+        if beta == 0.01:
+            recs.append(Record("life_archard_rotating_load", depth, ref, beta / 4, "m",
+                               f"uniform sleeve wear after {cycles:.4g} cycles of a 1 N load turning once per cycle "
+                               f"with {slip} m of slip (depth ½ c): Archard with the local Hertz pressure, whose "
+                               f"clearance grows with the wear, in closed form ({int(st['updates'][0])} updates "
+                               f"of ≤ {beta:.0%} c)",
+                               "explicit Euler in the cycle count: relative error ≈ (β c/2)·d ln ḣ/dh ≤ β/4"))
+    recs.append(Record("life_archard_first_order", errs[0.01] / errs[0.005], 2.0, 0.05, "-",
+                       "ratio of the extrapolation errors at β = 1 % and 0.5 % of c: the scheme is first order",
+                       "Euler's error ∝ β; the 5 % allows the O(β²) term"))
+    ctx["life_archard"] = errs
+    return recs
+
+
+def _life_cj(beta, members, cycles, wear_coefficient=None, t_end=1.0):
+    import pandas as pd
+
+    from ..life import LifeSettings, run_life
+    from ..study import EnsembleStudy
+    table = pd.DataFrame({"joint.friction_coefficient": 0.15 * (1 + 1e-6 * np.arange(members))})
+    over = {} if wear_coefficient is None else {"wear.wear_coefficient": wear_coefficient}
+    study = EnsembleStudy(params=table, base="CJ-M", t_end=t_end, output_dt=0.05, overrides=over, name="life_record")
+    return run_life(study, LifeSettings(cycles=cycles, max_update_fraction=beta), progress=False)
+
+
+def case_life_extrapolation_convergence(ctx):
+    """(b) The simulated duty cycle (CJ-M, 1 s) extrapolated to ~8 % of the clearance with
+    β = 2 % and 1 %: the mean final depth over 4 members changes by less than the bound."""
+    cycles, members = 2.0e6, 4
+    a = _life_cj(0.02, members, cycles).summary["life_wear_depth"].to_numpy()
+    b = _life_cj(0.01, members, cycles).summary["life_wear_depth"].to_numpy()
+    ctx["life_convergence"] = (a, b)
+    return [Record("life_extrapolation_convergence", float(a.mean()), float(b.mean()), 0.05, "m",
+                   f"mean over {members} CJ-M members of the sleeve's wear depth after {cycles:.0e} one-second "
+                   "duty cycles (manoeuvre), β = 2 % vs 1 % of the clearance per update",
+                   "Euler's error ≈ β/4 ≈ 0.5 % plus the cycle-to-cycle scatter of a chaotic cycle's wear "
+                   "(±10 % per cycle, averaged over the updates and members): 5 %")]
+
+
+def case_life_zero_wear(ctx):
+    """(c) A zero wear coefficient leaves the sleeve unworn: the life study's duty cycle is
+    the unworn joint's run bit for bit."""
+    from ..params import preset
+    from ..runner import simulate
+    res = _life_cj(0.01, 2, 1e6, wear_coefficient=0.0)
+    plain = simulate([preset("CJ-M", {"wear.wear_coefficient": 0.0, "joint.friction_coefficient": 0.15 * (1 + 1e-6 * k)})
+                      for k in range(2)], t_end=1.0, output_dt=0.05).summary
+    cols = ["max_abs_contact_force", "max_abs_body_theta", "impacts", "slip_distance"]
+    u = res.updates.sort_values("instance")
+    diff = max(float(np.max(np.abs(u[c].to_numpy() - plain[c].to_numpy()))) for c in cols)
+    worn = float(res.summary["life_wear_depth"].max())
+    return [Record("life_zero_wear_bit_for_bit", diff + worn, 0.0, 0.0, "-",
+                   "max difference of the life cycle's contact force, attitude, impacts and slip from the plain "
+                   "unworn run, plus the life wear depth, with K_W = 0 (one update covers the mission)",
+                   "no wear, no geometry change: the unworn code path, exactly")]
+
+
+WEAR_CASES.update({
+    "life_archard": case_life_archard,
+    "life_extrapolation_convergence": case_life_extrapolation_convergence,
+    "life_zero_wear": case_life_zero_wear,
+})
