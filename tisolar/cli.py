@@ -140,6 +140,8 @@ def _cmd_ensemble(args) -> int:
         raise UsageError("--workers starts a local cluster; it cannot be combined with --address")
     spec = load_study(args.study, quick=args.quick, limits=_limits(args), overrides=_overrides(args.set),
                       n=args.n, seed=args.seed)
+    if spec.life:
+        raise UsageError(f"{args.study} is a life study ([life]): run it with `tisolar life`")
     out = Path(args.out)
     dask_opts = {}
     if args.scheduler == "dask":
@@ -161,6 +163,27 @@ def _cmd_ensemble(args) -> int:
               f"{ran['wall_s'].mean():.2f} s (min {ran['wall_s'].min():.2f}, max {ran['wall_s'].max():.2f}), "
               f"of which set-up/compile {ran['setup_s'].mean():.2f} s; {ran['wall_s'].sum() / ran['instances'].sum():.4f} "
               f"s per instance; table: {out / 'shards.csv'}")
+    for f in dict.fromkeys(list(res.files.values()) + written):
+        print(f"  wrote {f}")
+    return 0
+
+
+def _cmd_life(args) -> int:
+    from .life import run_life
+    from .life_reports import write_life_reductions
+    from .studyfile import load_study
+    spec = load_study(args.study, quick=args.quick, limits=_limits(args), overrides=_overrides(args.set))
+    if not spec.life:
+        raise UsageError(f"{args.study}: no [life] table; `tisolar ensemble` runs it")
+    out = Path(args.out)
+    written: list[Path] = []
+    res = run_life(spec.study, spec.life["settings"], arch=args.arch, out_dir=out, resume=args.resume,
+                   progress=not args.quiet, force=args.force,
+                   finish=lambda r: written.extend(write_life_reductions(spec, r, out)))
+    s = res.summary
+    print(f"{spec.study.name}: {len(s)} instances over {spec.life['settings'].cycles:.4g} cycles, "
+          f"{int((s['life_status'] == 'finished').sum())} finished; {len(res.updates)} duty cycles simulated, "
+          f"deepest wear {s['life_wear_depth'].max():.3g} m; wall {res.wall_time:.1f} s")
     for f in dict.fromkeys(list(res.files.values()) + written):
         print(f"  wrote {f}")
     return 0
@@ -302,6 +325,15 @@ def build_parser() -> argparse.ArgumentParser:
     e.add_argument("--worker-threads", type=_count, help="Taichi CPU threads per Dask worker")
     _common(e, out="out/study", arch="study")
     e.set_defaults(func=_cmd_ensemble)
+    lf = sub.add_parser("life", help="wear over a mission: a study file with [life] (duty cycles on the worn "
+                        "sleeve, extrapolated)", formatter_class=fmt)
+    lf.add_argument("study", help="study file with a [life] table, e.g. studies/wear_life.toml")
+    lf.add_argument("--resume", action="store_true", help="continue from the last update's checkpoint")
+    lf.add_argument("--quick", action="store_true", help="the study's small [quick] variant")
+    lf.add_argument("--set", action="append", metavar="SECTION.FIELD=VALUE",
+                    help="override a parameter of every instance (on top of the file's [overrides])")
+    _common(lf, out="out/life", arch="study")
+    lf.set_defaults(func=_cmd_life)
     pp = sub.add_parser("paper", help="all nine models as one batch: the paper's Figs 4–20 and claims",
                         formatter_class=fmt)
     pp.add_argument("--t-end", type=_seconds, default=120.0, help="end time [s]")

@@ -238,13 +238,15 @@ def _read_checkpoint(folder: Path, fp: str, n: int, bins: int, stream) -> dict |
 
 
 def run_life(study, settings: LifeSettings, *, arch: str | None = None, out_dir=None, resume: bool = False,
-             progress: bool = True, stream=None, force: bool = False, cycle=None) -> LifeResult:
+             progress: bool = True, stream=None, force: bool = False, cycle=None,
+             finish: Callable[["LifeResult"], object] | None = None) -> LifeResult:
     """Run a life study: the instances of ``study`` (an :class:`tisolar.ensemble.EnsembleStudy`
     whose ``t_end`` is the duty cycle's duration) over ``settings.cycles`` cycles.
 
     With ``out_dir`` the folder is held for the run and every update is a checkpoint
     (``out_dir/life/``); ``resume=True`` continues from the latest one (same study and
-    settings only). ``cycle`` replaces the simulated duty cycle (see :func:`extrapolate_wear`).
+    settings only). ``cycle`` replaces the simulated duty cycle (see :func:`extrapolate_wear`);
+    ``finish`` is called with the result while the folder is still held (maps, plots).
     """
     from .params.instance import InstanceParams  # noqa: F401  (params are validated by the study)
     stream = stream or sys.stderr
@@ -289,6 +291,8 @@ def run_life(study, settings: LifeSettings, *, arch: str | None = None, out_dir=
         res = _result(study, settings, instances, state, bins, fp, time.perf_counter() - t0)
         if out_dir is not None:
             res.files = res.save(out_dir)
+        if finish is not None:
+            finish(res)
         return res
     finally:
         if holder is not None:

@@ -57,7 +57,7 @@ class OutDir:
 
     Args:
         path: the folder (created if missing).
-        kind: what writes into it: ``"run"``, ``"study"``, ``"paper"`` or ``"validation"``.
+        kind: what writes into it: ``"run"``, ``"study"``, ``"life"``, ``"paper"`` or ``"validation"``.
         identity: for a study, its fingerprint (recorded in the marker).
         force: write into a foreign or other-kind folder anyway.
         option: the name of the option the path came from, for messages.

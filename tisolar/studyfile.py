@@ -6,7 +6,9 @@ attitude_threshold, settle_by, table`` and the tables ``[overrides]``, ``[grid]`
 ``[sample.dists.<param>]``), ``[sensitivity]`` (``method = "sobol"``, ``n``, ``outputs``,
 ``[sensitivity.dists.<param>]``: a Saltelli design), ``[outputs]`` (``timeseries``,
 ``timeseries_dt``), ``[maps.wear]``, ``[maps.stability]``, ``[mc]`` (``columns``,
-``[mc.exceed]``) and ``[quick]`` (the same keys, replacing the full ones for ``--quick``).
+``[mc.exceed]``), ``[life]`` (``cycles``, ``max_update_fraction``, ``max_updates``,
+``smoothing_deg``, map axes ``x``, ``y``: a wear-over-a-mission study, ``tisolar life``,
+whose ``t_end`` is the duty cycle) and ``[quick]`` (the same keys, replacing the full ones for ``--quick``).
 ``table = "rows.csv"`` reads the whole parameter table from a CSV or Parquet file. Numbers
 may be expressions (``"0.75*pi"``). Unknown keys and bad values raise
 :class:`StudyFileError` naming the file and the key, before any table is built.
@@ -32,10 +34,11 @@ class StudyFileError(ValueError):
 
 _TOP = {"name", "arch", "base", "t_end", "output_dt", "chunk_size", "seed", "settle_time",
         "attitude_threshold", "settle_by", "overrides", "grid", "sample", "table", "sensitivity", "outputs",
-        "maps", "mc", "quick"}
+        "maps", "mc", "life", "quick"}
 _TABLES = {"sample": {"method", "n", "dists"}, "sensitivity": {"method", "n", "dists", "outputs"},
            "outputs": {"timeseries", "timeseries_dt"},
-           "maps": {"wear", "stability"}, "mc": {"columns", "exceed"}}
+           "maps": {"wear", "stability"}, "mc": {"columns", "exceed"},
+           "life": {"cycles", "max_update_fraction", "max_updates", "smoothing_deg", "x", "y"}}
 _MAP_KEYS = {"x", "y", "value"}
 
 
@@ -49,6 +52,8 @@ class StudySpec:
     """``design`` (:class:`tisolar.sensitivity.SaltelliDesign`) and ``outputs`` of a [sensitivity] study."""
     sampled: list = field(default_factory=list)
     """The inputs drawn from distributions ([sample] or [sensitivity]): the rank measures' inputs."""
+    life: dict = field(default_factory=dict)
+    """``settings`` (:class:`tisolar.life.LifeSettings`) and the map axes ``x``, ``y`` of a [life] study."""
 
 
 def _check_keys(where: str, d: dict, allowed: set):
@@ -304,8 +309,33 @@ def load_study(path, *, quick: bool = False, limits=None, overrides=None, n: int
         if c not in known:
             raise StudyFileError(f"{where} [mc]: {c!r} is not a column of the summary" + _close(c, known))
     sensitivity = dict(design=design, outputs=sens_outputs) if design is not None else {}
+    life = _life(where, cfg.get("life"), known) if "life" in cfg else {}
     return StudySpec(study=study, maps=maps, mc=mc, sensitivity=sensitivity,
-                     sampled=list(dists) if design_cfg else [])
+                     sampled=list(dists) if design_cfg else [], life=life)
+
+
+def _life(where: str, cfg: dict, known: set) -> dict:
+    from .life import LifeError, LifeSettings
+    if "cycles" not in cfg:
+        raise StudyFileError(f"{where} [life]: needs cycles (the mission's duty cycles)")
+    kw = dict(cycles=_number(f"{where} [life] cycles", cfg["cycles"], positive=True))
+    for k in ("max_update_fraction", "smoothing_deg"):
+        if k in cfg:
+            kw[k] = float(_number(f"{where} [life] {k}", cfg[k], nonneg=True))
+    if "max_updates" in cfg:
+        kw["max_updates"] = _number(f"{where} [life] max_updates", cfg["max_updates"], integer=True, positive=True)
+    try:
+        settings = LifeSettings(**kw)
+    except LifeError as e:
+        raise StudyFileError(f"{where}: {e}") from None
+    axes = {}
+    for k in ("x", "y"):
+        if k in cfg:
+            col = _string(f"{where} [life] {k}", cfg[k])
+            if col not in known:
+                raise StudyFileError(f"{where} [life] {k} = {col!r}: not a parameter column" + _close(col, known))
+            axes[k] = col
+    return dict(settings=settings, **axes)
 
 
 def _close(name: str, known) -> str:
