@@ -31,12 +31,13 @@ from typing import Callable
 import numpy as np
 import pandas as pd
 
-from .files import read_parquet_metadata, write_atomic, write_parquet, write_text
+from .files import read_parquet_metadata, write_atomic, write_parquet
+from .study import StudyError
 
 __all__ = ["LifeSettings", "LifeResult", "LifeError", "extrapolate_wear", "run_life", "CYCLE_COLUMNS"]
 
 
-class LifeError(ValueError):
+class LifeError(StudyError):
     """A life study cannot run as asked."""
 
 
@@ -77,8 +78,11 @@ class LifeSettings:
 
 
 CYCLE_COLUMNS = ("status", "fail_reason", "max_abs_contact_force", "max_abs_body_theta", "attitude_max_after_settle",
-                 "attitude_rms_after_settle", "tip_rms_after_settle", "impacts", "slip_distance")
-"""Metrics of each simulated duty cycle kept in the updates table (when the cycle has them)."""
+                 "attitude_rms_after_settle", "attitude_jitter_after_settle", "tip_rms_after_settle", "impacts",
+                 "slip_distance")
+"""Metrics of each simulated duty cycle kept in the updates table (when the cycle has them);
+``attitude_jitter_after_settle`` is the standard deviation of body θ about its mean for
+t ≥ settle_time [rad] (the RMS of |θ| also holds the controller's steady offset)."""
 
 
 def smooth_profile(profile: np.ndarray, sigma_deg: float) -> np.ndarray:
@@ -189,6 +193,10 @@ def _cycle_runner(study, instances, arch, progress, stream):
                              attitude_threshold=study.attitude_threshold,
                              settle_by=study.settle_by if study.settle_by is not None else study.t_end)
         s = s.merge(m, on="instance", how="left")
+        ts = res.timeseries
+        late = ts[ts["t"] >= study.settle_time]
+        s["attitude_jitter_after_settle"] = late.groupby("instance")["body_theta"].std(ddof=0).reindex(
+            s["instance"]).to_numpy()
         prof = res.wear_profiles
         dW = np.zeros_like(W)
         for j, (_, g) in enumerate(prof.groupby("instance", sort=True)):
@@ -327,7 +335,7 @@ def _result(study, settings, instances, state, bins, fp, wall) -> LifeResult:
     summary["life_wear_depth"] = W.max(axis=1)
     summary["life_effective_clearance"] = summary["joint.clearance"] + W.max(axis=1)
     summary["wear_rate_growth"] = (last["cycle_wear_depth"] / first["cycle_wear_depth"]).reindex(summary["instance"]).to_numpy()
-    for col in ("attitude_rms_after_settle", "max_abs_contact_force"):
+    for col in ("attitude_jitter_after_settle", "attitude_rms_after_settle", "max_abs_contact_force"):
         if col in updates.columns:
             summary[f"{col}_first"] = first[col].reindex(summary["instance"]).to_numpy()
             summary[f"{col}_last"] = last[col].reindex(summary["instance"]).to_numpy()

@@ -12,8 +12,8 @@ from .files import write_csv
 
 __all__ = ["life_map", "write_life_reductions"]
 
-MAP_VALUES = ("life_wear_depth", "wear_rate_growth", "attitude_rms_after_settle_growth",
-              "max_abs_contact_force_growth")
+MAP_VALUES = ("life_wear_depth", "wear_rate_growth", "attitude_jitter_after_settle_growth",
+              "attitude_rms_after_settle_growth", "max_abs_contact_force_growth")
 
 
 def life_map(summary: pd.DataFrame, axes: list[str]) -> pd.DataFrame:
@@ -48,10 +48,11 @@ def write_life_reductions(spec, res, out: Path) -> list[Path]:
             written.append(plot_heatmap(tbl, axes[0], axes[1], "life_wear_depth_mean", out / "life_map_wear.png",
                                         label="sleeve wear depth over the mission [m] (mean of the members)",
                                         title=f"{res.metadata.get('life', {}).get('cycles', 0):.3g} cycles"))
-            if "attitude_rms_after_settle_growth_mean" in tbl:
-                written.append(plot_heatmap(tbl, axes[0], axes[1], "attitude_rms_after_settle_growth_mean",
+            if "attitude_jitter_after_settle_growth_mean" in tbl:
+                written.append(plot_heatmap(tbl, axes[0], axes[1], "attitude_jitter_after_settle_growth_mean",
                                             out / "life_map_jitter.png",
-                                            label="attitude jitter, last cycle / first [-] (mean of the members)"))
+                                            label="attitude jitter (σ of θ after settling), last cycle / first [-]",
+                                            title="mean of the members"))
     u = res.updates
     fig, ax = figure(1, 2, size=(5.2, 3.6))
     colour = s.set_index("instance")[axes[0]] if axes else None
