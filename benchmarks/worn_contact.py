@@ -3,7 +3,8 @@ against the same step on the round sleeve, measured side by side in one process.
 
 The same N CJ-T-M instances run T seconds twice per repeat, alternately: (a) unworn, (b)
 on the sleeve that a life study's extrapolation produces — a one-cycle wear profile of
-these instances, smoothed (σ = 5°) and scaled to ``--depth`` × clearance. The worn run's
+these instances, smoothed (σ = 5°), scaled to ``--depth`` × clearance and kept within the
+pin's curvature (``limit_curvature``, margin 0.5), as every life update does. The worn run's
 dynamics differ (the contact meets another surface), so the figure of merit is the wall time
 per accepted step (which is what the geometry costs) and, beside it, the wall time per
 simulated second (which includes the changed step count). Median of ``--repeat`` pairs.
@@ -28,7 +29,7 @@ def main(argv=None):
     ap.add_argument("--repeat", type=int, default=3)
     a = ap.parse_args(argv)
     from tisolar import preset, simulate
-    from tisolar.life import smooth_profile
+    from tisolar.life import limit_curvature, smooth_profile
     params = [preset("CJ-T-M", {"joint.friction_coefficient": 0.15 * (1 + 1e-6 * k), "thermal.sunrise_time": 0.0})
               for k in range(a.n)]
     c = params[0].joint.clearance
@@ -38,6 +39,8 @@ def main(argv=None):
     prof = np.stack([g["wear_depth"].to_numpy() for _, g in first.wear_profiles.groupby("instance", sort=True)])
     prof = smooth_profile(prof, 5.0)
     worn = prof * (a.depth * c / prof.max(axis=1, keepdims=True))
+    worn = np.stack([limit_curvature(w, c, 0.5)[0] for w in worn])
+    print(f"worn depth after the curvature limit: {worn.max(axis=1).mean() / c:.2%} of c (mean)")
     rows = {"unworn": [], "worn": []}
     for _ in range(a.repeat):
         for label, sleeve in (("unworn", None), ("worn", worn)):

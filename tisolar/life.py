@@ -57,11 +57,17 @@ class LifeSettings:
             bin-scale pattern does not repeat from cycle to cycle, and multiplied by 10⁴–10⁵
             cycles it would carve a comb the pin — nearly as wide as the sleeve — cannot
             follow. The smoothing keeps the worn area (docs/wear.md).
+        conformity_margin: after each update the profile is smoothed (area kept) by the
+            least σ for which the sleeve curves at most (1 − margin) as much as the pin
+            allows, w″ ≥ −(1 − margin)(c + w): a groove cut by the pin is no more curved
+            than the pin, and at that limit the contact point is indeterminate
+            (:func:`limit_curvature`) [-].
     """
     cycles: float
     max_update_fraction: float = 0.01
     max_updates: int = 200
     smoothing_deg: float = 5.0
+    conformity_margin: float = 0.5
 
     def __post_init__(self):
         for name, v, lo in (("cycles", self.cycles, 1), ("max_update_fraction", self.max_update_fraction, 0)):
@@ -73,6 +79,9 @@ class LifeSettings:
         if isinstance(self.smoothing_deg, bool) or not isinstance(self.smoothing_deg, (int, float)) \
                 or not math.isfinite(self.smoothing_deg) or not 0 <= self.smoothing_deg <= 90:
             raise LifeError(f"life.smoothing_deg = {self.smoothing_deg!r} is invalid: 0 … 90 degrees")
+        if isinstance(self.conformity_margin, bool) or not isinstance(self.conformity_margin, (int, float)) \
+                or not 0 < self.conformity_margin <= 1:
+            raise LifeError(f"life.conformity_margin = {self.conformity_margin!r} is invalid: (0, 1] is required")
         if isinstance(self.max_updates, bool) or not isinstance(self.max_updates, int) or self.max_updates < 1:
             raise LifeError(f"life.max_updates = {self.max_updates!r} is invalid: an integer >= 1 is required")
 
@@ -98,6 +107,39 @@ def smooth_profile(profile: np.ndarray, sigma_deg: float) -> np.ndarray:
     out = np.fft.irfft(np.fft.rfft(prof, axis=-1) * gain, n=bins, axis=-1)
     return np.maximum(out, 0.0) * (prof.sum(axis=-1, keepdims=True) / np.maximum(
         np.maximum(out, 0.0).sum(axis=-1, keepdims=True), 1e-300))
+
+
+def curvature_excess(profile: np.ndarray, clearance, margin: float) -> np.ndarray:
+    """max over the bins of −w″ − (1 − margin)(c + w) [m] for profiles (n, bins) as the
+    contact's B-spline sees them (w″ at the bin centres, where its extremes lie): > 0 where
+    the worn sleeve curves more than a pin of radius R_s − c·margin… allows (docs/wear.md)."""
+    prof = np.asarray(profile, float)
+    h = 2 * math.pi / prof.shape[-1]
+    w = (np.roll(prof, 1, -1) + 4 * prof + np.roll(prof, -1, -1)) / 6
+    w2 = (np.roll(prof, 1, -1) - 2 * prof + np.roll(prof, -1, -1)) / h ** 2
+    c = np.asarray(clearance, float).reshape(-1, 1) if prof.ndim == 2 else float(clearance)
+    return (-w2 - (1 - margin) * (c + w)).max(axis=-1)
+
+
+def limit_curvature(profile: np.ndarray, clearance: float, margin: float) -> tuple[np.ndarray, float]:
+    """The profile smoothed (periodic Gaussian, area kept) by the least σ [deg] for which no
+    bin curves more than the pin allows with the stated margin: w″ ≥ −(1 − margin)(c + w).
+
+    The pin cuts the groove, so a worn sleeve cannot be more curved than the pin (radius of
+    curvature R_s + w + w″ ≥ R_p); a groove at that limit is conforming and its contact point
+    indeterminate. ``margin`` keeps the worn surface that fraction of the clearance less
+    curved, where the single-point contact stays well posed. Returns (profile, σ)."""
+    prof = np.asarray(profile, float)
+    if curvature_excess(prof, clearance, margin) <= 0:
+        return prof.copy(), 0.0
+    lo, hi = 0.0, 90.0
+    for _ in range(40):                    # bisection on σ to 90°/2⁴⁰
+        mid = 0.5 * (lo + hi)
+        if curvature_excess(smooth_profile(prof, mid), clearance, margin) <= 0:
+            hi = mid
+        else:
+            lo = mid
+    return smooth_profile(prof, hi), hi
 
 
 def extrapolate_wear(cycle: Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, list[dict]]],
@@ -143,14 +185,15 @@ def extrapolate_wear(cycle: Callable[[np.ndarray, np.ndarray], tuple[np.ndarray,
             else:
                 n_upd = left                    # a cycle that does not wear: the rest of the mission at once
             depth0 = float(W[i].max())
+            sigma = 0.0
             if ok:
-                W[i] += n_upd * dW[j]
+                W[i], sigma = limit_curvature(W[i] + n_upd * dW[j], c[i], settings.conformity_margin)
             rows.append(dict(instance=int(i), update=int(upd[i]), cycles_start=float(done[i]),
                              cycles_in_update=n_upd, cycles_end=float(done[i] + n_upd),
                              wear_depth_start=depth0, effective_clearance_start=float(c[i] + depth0),
                              cycle_wear_depth=float(peak[j]), cycle_wear_depth_raw=float(raw[j].max()),
                              wear_depth_end=float(W[i].max()),
-                             effective_clearance_end=float(c[i] + W[i].max()),
+                             effective_clearance_end=float(c[i] + W[i].max()), profile_smoothing_deg=sigma,
                              **{k: v for k, v in metrics[j].items() if k in CYCLE_COLUMNS}))
             state["profiles"].append(W[i].copy())
             done[i] += n_upd

@@ -38,7 +38,7 @@ _TOP = {"name", "arch", "base", "t_end", "output_dt", "chunk_size", "seed", "set
 _TABLES = {"sample": {"method", "n", "dists"}, "sensitivity": {"method", "n", "dists", "outputs"},
            "outputs": {"timeseries", "timeseries_dt"},
            "maps": {"wear", "stability"}, "mc": {"columns", "exceed"},
-           "life": {"cycles", "max_update_fraction", "max_updates", "smoothing_deg", "x", "y"}}
+           "life": {"cycles", "max_update_fraction", "max_updates", "smoothing_deg", "conformity_margin", "x", "y"}}
 _MAP_KEYS = {"x", "y", "value"}
 
 
@@ -319,7 +319,7 @@ def _life(where: str, cfg: dict, known: set) -> dict:
     if "cycles" not in cfg:
         raise StudyFileError(f"{where} [life]: needs cycles (the mission's duty cycles)")
     kw = dict(cycles=_number(f"{where} [life] cycles", cfg["cycles"], positive=True))
-    for k in ("max_update_fraction", "smoothing_deg"):
+    for k in ("max_update_fraction", "smoothing_deg", "conformity_margin"):
         if k in cfg:
             kw[k] = float(_number(f"{where} [life] {k}", cfg[k], nonneg=True))
     if "max_updates" in cfg:

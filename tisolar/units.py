@@ -53,6 +53,7 @@ _FIXED = {
     "effective_clearance_end": ("m", "clearance + deepest wear after the update"),
     "cycle_wear_depth": ("m", "deepest wear of one duty cycle, smoothed (the extrapolated increment)"),
     "cycle_wear_depth_raw": ("m", "deepest wear of one duty cycle as simulated"),
+    "profile_smoothing_deg": ("deg", "σ that kept the worn profile within the pin's curvature (0: none needed)"),
     "mission_cycles": ("-", "duty cycles reached"), "updates": ("-", "extrapolation updates taken"),
     "life_status": ("-", "finished | failed | max_updates"),
     "life_wear_depth": ("m", "deepest sleeve wear over the mission"),

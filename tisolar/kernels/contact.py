@@ -10,7 +10,7 @@ rate of the root slope.
 """
 import taichi as ti
 
-from .worn import worn_gap
+from .worn import NO_START, worn_gap
 
 __all__ = ["ln_normal_force", "friction_factor", "relative_motion", "contact_kinematics", "contact_frame",
            "contact_force_local"]
@@ -70,31 +70,37 @@ def contact_kinematics(x: ti.template(), xd: ti.template(), hx: ti.f64, hy: ti.f
 
 @ti.func
 def contact_frame(x: ti.template(), xd: ti.template(), hx: ti.f64, hy: ti.f64, rs: ti.f64, rp: ti.f64,
-                  clearance: ti.f64, prof: ti.template(), i: ti.i32, bins: ti.i32, worn: ti.i32):
+                  clearance: ti.f64, prof: ti.template(), i: ti.i32, bins: ti.i32, worn: ti.i32,
+                  phi_start: ti.f64):
     """Penetration δ [m], normal n (world), δ̇ [m/s], slip speed v_t [m/s], the sleeve's
     contact radius h = R_s + H(φ*) [m], H′(φ*) [m/rad] and the contact direction φ* in the body
-    frame [rad] (worn instances in contact only; 0 otherwise).
+    frame [rad] (where the worn profile was met; ``NO_START`` otherwise).
 
     A worn instance (``worn`` = 1) meets the worn profile ``prof`` (:mod:`tisolar.kernels.worn`):
+    ``phi_start`` is passed to :func:`tisolar.kernels.worn.worn_gap` (``NO_START``: scan);
     the sleeve's contact point is P = h u + h′ t about its centre (h = R_s + H(φ*), the
     support point of the worn hole along u = n), so its velocity adds ω_b (h t − h′ u) and
     δ̇ = n·ḋ + ω_b H′, v_t = t·ḋ + ω_p R_p − ω_b h, the time derivatives of δ and of the
     contact points. An unworn instance takes the classical frame with the same arithmetic.
     """
-    d, dist, n, delta_dot, vt = contact_kinematics(x, xd, hx, hy, rs, rp)
+    d, dd, omega_p = relative_motion(x, xd, hx, hy)
+    dist = d.norm()
+    n = d / ti.max(dist, 1e-300)
+    t = ti.Vector([-n[1], n[0]])
+    vt = dd.dot(t) + omega_p * rp - xd[2] * rs
+    delta_dot = dd.dot(n)
     delta = dist - clearance
     arm = rs
     w1 = 0.0
-    phi = 0.0
+    phi = NO_START
     if worn == 1 and dist > clearance:
         c = ti.cos(x[2])
         s = ti.sin(x[2])
-        value, phi_w, w, w1_w = worn_gap(prof, i, bins, rs, c * d[0] + s * d[1], -s * d[0] + c * d[1])
+        value, phi_w, w, w1_w = worn_gap(prof, i, bins, rs, c * d[0] + s * d[1], -s * d[0] + c * d[1], phi_start)
         phi = phi_w
         w1 = w1_w
         delta = value - clearance
         arm = rs + w
-        _d, dd, omega_p = relative_motion(x, xd, hx, hy)
         n = ti.Vector([ti.cos(phi + x[2]), ti.sin(phi + x[2])])
         t = ti.Vector([-n[1], n[0]])
         delta_dot = dd.dot(n) + xd[2] * w1

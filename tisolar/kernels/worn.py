@@ -23,7 +23,7 @@ import math
 
 import taichi as ti
 
-__all__ = ["profile_value", "profile_node_value", "support_depth", "worn_gap"]
+__all__ = ["profile_value", "profile_node_value", "support_depth", "worn_gap", "NO_START"]
 
 
 @ti.func
@@ -62,58 +62,83 @@ def support_depth(prof: ti.template(), i: ti.i32, bins: ti.i32, rs: ti.f64, phi:
     return hd, hd1, w2, w
 
 
+NO_START = -10.0
+"""``phi_start`` of :func:`worn_gap` when no start direction is known: scan the cone."""
+
+
 @ti.func
-def worn_gap(prof: ti.template(), i: ti.i32, bins: ti.i32, rs: ti.f64, dx: ti.f64, dy: ti.f64):
+def worn_gap(prof: ti.template(), i: ti.i32, bins: ti.i32, rs: ti.f64, dx: ti.f64, dy: ti.f64,
+             phi_start: ti.f64):
     """max_φ [d·u(φ) − H(φ)] for the eccentricity d = (dx, dy) in the body frame [m].
 
     Returns (value [m], φ* [rad], H(φ*) [m], H′(φ*) [m/rad]): R_s + H and H′ are the sleeve
-    contact point's normal and tangential offsets from the sleeve centre. Since 0 ≤ w, a direction φ
-    can only win if |d| cos(φ − φ_d) ≥ |d| − w(φ_d), so the bins within that cone around
-    the pin's direction φ_d are scanned (their spline values at the centres), and the best
-    one is refined by Newton on the spline (its second derivative exists: C²), bracketed to
-    its neighbouring bin centres; a fixed count of iterations keeps the result a smooth,
-    deterministic function of d for the finite-difference tangent.
+    contact point's normal and tangential offsets from the sleeve centre.
+
+    Where the profile is zero under the pin (H(φ_d) = 0) the pin's own direction φ_d wins
+    (H ≥ 0 elsewhere) and the classical values are exact. Otherwise a direction φ can only
+    win if |d| cos(φ − φ_d) ≥ |d| − H(φ_d), so the bin centres within that cone are scanned
+    and the best is refined by Newton on the spline (C²), bracketed to ± one bin, until the
+    step is below 1e-14 rad (at most 8 steps; the result is φ* to round-off, a smooth
+    function of d for the finite-difference tangent). ``phi_start`` (≠ :data:`NO_START`)
+    skips the scan and starts Newton there: the tangent's perturbed evaluations start from the
+    unperturbed φ*, which they move by ≪ one bin.
     """
     h = 2.0 * math.pi / bins
     dist = ti.sqrt(dx * dx + dy * dy)
     phi_d = ti.atan2(dy, dx)
     w_d, _h1d, _h2d, _wd = support_depth(prof, i, bins, rs, phi_d)
-    cos_cone = 1.0 - w_d / ti.max(dist, 1e-300)
-    half = bins // 2
-    if cos_cone > -1.0:
-        half = ti.min(int(ti.ceil(ti.acos(cos_cone) / h)) + 1, bins // 2)
-    k_d = int(ti.round((phi_d + math.pi) / h - 0.5))
-    best_k = (k_d + bins) % bins
-    best = -1e300
-    ch = ti.cos(h)
-    sh = ti.sin(h)
-    phi0 = -math.pi + (k_d - half + 0.5) * h
-    c = ti.cos(phi0)
-    s = ti.sin(phi0)
-    for j in range(2 * half + 1):
-        k = (k_d - half + j + 2 * bins) % bins
-        g = dx * c + dy * s - profile_node_value(prof, i, bins, k)
-        if g > best:
-            best = g
-            best_k = k
-        c_next = c * ch - s * sh                   # rotate to the next bin centre
-        s = s * ch + c * sh
-        c = c_next
-    centre = -math.pi + (best_k + 0.5) * h
-    # the pin's own direction is the exact answer where the profile is flat under it
-    phi = centre
-    if ti.abs(phi_d - centre) <= h or ti.abs(phi_d - centre) >= 2.0 * math.pi - h:
-        phi = centre + (phi_d - centre) - 2.0 * math.pi * ti.round((phi_d - centre) / (2.0 * math.pi))
-    for _it in range(6):
-        _hd, w1, w2, _w = support_depth(prof, i, bins, rs, phi)
-        g1 = -dx * ti.sin(phi) + dy * ti.cos(phi) - w1
-        g2 = -dx * ti.cos(phi) - dy * ti.sin(phi) - w2
-        step = 0.0
-        if g2 < 0.0:
-            step = -g1 / g2
+    value = dist
+    phi = phi_d
+    hd = 0.0
+    hd1 = 0.0
+    if w_d > 0.0:
+        centre = phi_start
+        if phi_start <= NO_START + 1.0:
+            cos_cone = 1.0 - w_d / ti.max(dist, 1e-300)
+            half = bins // 2
+            if cos_cone > -1.0:
+                half = ti.min(int(ti.ceil(ti.acos(cos_cone) / h)) + 1, bins // 2)
+            k_d = int(ti.round((phi_d + math.pi) / h - 0.5))
+            best_k = (k_d + bins) % bins
+            best = -1e300
+            ch = ti.cos(h)
+            sh = ti.sin(h)
+            phi0 = -math.pi + (k_d - half + 0.5) * h
+            c = ti.cos(phi0)
+            s = ti.sin(phi0)
+            for j in range(2 * half + 1):
+                k = (k_d - half + j + 2 * bins) % bins
+                g = dx * c + dy * s - profile_node_value(prof, i, bins, k)
+                if g > best:
+                    best = g
+                    best_k = k
+                c_next = c * ch - s * sh                   # rotate to the next bin centre
+                s = s * ch + c * sh
+                c = c_next
+            centre = -math.pi + (best_k + 0.5) * h
+            phi = centre
+            # start from the pin's own direction when it lies in the best bin's bracket
+            dphi = phi_d - centre - 2.0 * math.pi * ti.round((phi_d - centre) / (2.0 * math.pi))
+            if ti.abs(dphi) <= h:
+                phi = centre + dphi
         else:
-            step = 0.25 * h * ti.math.sign(g1)
-        phi = ti.min(ti.max(phi + step, centre - h), centre + h)
-    hd, hd1, _h2, _w = support_depth(prof, i, bins, rs, phi)
-    value = dx * ti.cos(phi) + dy * ti.sin(phi) - hd
+            phi = phi_start
+        for _it in range(8):
+            _hd, w1, w2, _w = support_depth(prof, i, bins, rs, phi)
+            sp = ti.sin(phi)
+            cp = ti.cos(phi)
+            g1 = -dx * sp + dy * cp - w1
+            g2 = -dx * cp - dy * sp - w2
+            step = 0.0
+            if g2 < 0.0:
+                step = -g1 / g2
+            else:
+                step = 0.25 * h * ti.math.sign(g1)
+            phi_new = ti.min(ti.max(phi + step, centre - h), centre + h)
+            moved = ti.abs(phi_new - phi)
+            phi = phi_new
+            if moved < 1e-14:
+                break
+        hd, hd1, _h2, _w = support_depth(prof, i, bins, rs, phi)
+        value = dx * ti.cos(phi) + dy * ti.sin(phi) - hd
     return value, phi, hd, hd1

@@ -5,6 +5,7 @@ import taichi as ti
 
 from ..enums import JointKind
 from ..kernels.contact import contact_force_local, contact_frame
+from ..kernels.worn import NO_START
 from ..kernels.wear import archard_increment
 from .part import Part
 
@@ -62,10 +63,11 @@ class Joint(Part):
 
     # ------------------------------------------------------------ contact
     @ti.func
-    def contact_force(self, i, x, xd):
+    def contact_force(self, i, x, xd, phi_start):
         """Contact generalized force on the joint coordinates and (F_N, F_T, δ, v_t, δ̇, φ*, h):
         φ* the contact direction in the body frame and h = R_s + w(φ*) the sleeve's local
-        radius there (worn sleeves; see :func:`tisolar.kernels.contact.contact_frame`).
+        radius there (worn sleeves; see :func:`tisolar.kernels.contact.contact_frame`, which
+        also explains ``phi_start``).
 
         δ̇⁻ of eq (55) is the value captured at the onset of the current contact; while no
         contact is recorded at the start of the step it is the current δ̇ itself (so the
@@ -74,7 +76,7 @@ class Joint(Part):
         p = self.model.par[i]
         delta, nrm, dd, vt, arm, w1, phi = contact_frame(
             x, xd, p.body_hinge_x, p.body_hinge_y, p.joint_sleeve_radius, p.joint_pin_radius, p.joint_clearance,
-            self.model.sleeve_wear, i, self.n_bins, self.model.sleeve_worn[i])
+            self.model.sleeve_wear, i, self.n_bins, self.model.sleeve_worn[i], phi_start)
         v0 = self.state.contact_vel0[i]
         if self.state.contact_on[i] == 0:
             v0 = ti.max(dd, p.joint_min_impact_velocity)
@@ -85,8 +87,9 @@ class Joint(Part):
         return qf, fn, ft, delta, vt, dd, phi, arm
 
     @ti.func
-    def contact_force_derivative(self, i, x, xd, b, wrt_rate):
-        """Central difference of the joint force along coordinate b (or its rate), step 1e-9·max(1, |·|)."""
+    def contact_force_derivative(self, i, x, xd, b, wrt_rate, phi):
+        """Central difference of the joint force along coordinate b (or its rate), step
+        1e-9·max(1, |·|); a worn sleeve's contact direction starts from the unperturbed ``phi``."""
         xp = x
         xm = x
         vp = xd
@@ -100,8 +103,8 @@ class Joint(Part):
             h = 1e-9 * ti.max(1.0, ti.abs(xd[b]))
             vp[b] += h
             vm[b] -= h
-        qp, _, _, _, _, _, _, _ = self.contact_force(i, xp, vp)
-        qm, _, _, _, _, _, _, _ = self.contact_force(i, xm, vm)
+        qp, _, _, _, _, _, _, _ = self.contact_force(i, xp, vp, phi)
+        qm, _, _, _, _, _, _, _ = self.contact_force(i, xm, vm, phi)
         return (qp - qm) / (2.0 * h)
 
     @ti.func
@@ -114,13 +117,13 @@ class Joint(Part):
         tangents of the LN law, the friction regularisation and the contact kinematics.
         """
         x, xd = self.local(i)
-        qf, _, _, _, _, _, _, _ = self.contact_force(i, x, xd)
+        qf, _, _, _, _, _, phi, _ = self.contact_force(i, x, xd, NO_START)
         for a in ti.static(range(7)):
             self.ws.rhs[i, a] -= s * qf[a]
         if with_matrix == 1:
             for b in range(7):
-                dq = self.contact_force_derivative(i, x, xd, b, 0)
-                dv = self.contact_force_derivative(i, x, xd, b, 1)
+                dq = self.contact_force_derivative(i, x, xd, b, 0, phi)
+                dv = self.contact_force_derivative(i, x, xd, b, 1, phi)
                 for a in ti.static(range(7)):
                     self.state.mat[i, a, b] += -ck * dq[a] - cc * dv[a]
 
@@ -129,7 +132,7 @@ class Joint(Part):
         """Contact memory, impacts, slip and Archard wear after an accepted step of size h."""
         p = self.model.par[i]
         x, xd = self.local(i)
-        _, fn, _, delta, vt, dd, phi, arm = self.contact_force(i, x, xd)
+        _, fn, _, delta, vt, dd, phi, arm = self.contact_force(i, x, xd, NO_START)
         if delta > 0.0:
             if self.state.contact_on[i] == 0:
                 self.state.contact_on[i] = 1

@@ -9,6 +9,7 @@ from ..dims import ENVELOPE_CHANNELS, METRIC_NAMES, OUTPUT_INDEX, OUTPUT_NAMES
 from ..enums import JointKind
 from ..kernels.ancf import GAUSS_W, GAUSS_XI, ancf_element_energy, hermite_values
 from ..kernels.layout import node_base
+from ..kernels.worn import NO_START
 from .part import Part
 
 __all__ = ["Recorder", "METRIC_SOURCES"]
@@ -91,7 +92,7 @@ class Recorder(Part):
         o[_O["dT_mean"]] = t_up_m - t_low_m
         if p.joint_kind == JointKind.CLEARANCE:
             x, xd = self.joint.local(i)
-            _jq, fn, ft, _jd, _jv, _jdd, _jphi, _jarm = self.joint.contact_force(i, x, xd)
+            _jq, fn, ft, _jd, _jv, _jdd, _jphi, _jarm = self.joint.contact_force(i, x, xd, NO_START)
             wmax = 0.0
             for k in range(self.n_bins):
                 wmax = ti.max(wmax, self.state.wear[i, k])

@@ -8,7 +8,7 @@ import taichi as ti
 
 from ..kernels.contact import contact_force_local, contact_frame
 from ..kernels.wear import archard_increment
-from ..kernels.worn import profile_value
+from ..kernels.worn import NO_START, profile_value
 from .records import Record
 
 __all__ = ["WEAR_CASES", "worn_contact", "MAX_PROBE_BINS"]
@@ -35,7 +35,7 @@ def _probe(hx: ti.f64, hy: ti.f64, rs: ti.f64, rp: ti.f64, k: ti.f64, n_exp: ti.
     for a in ti.static(range(7)):
         x[a] = _xin[a]
         xd[a] = _xin[7 + a]
-    delta, nrm, ddot, vt, arm, h1, phi = contact_frame(x, xd, hx, hy, rs, rp, rs - rp, _prof, 0, bins, worn)
+    delta, nrm, ddot, vt, arm, h1, phi = contact_frame(x, xd, hx, hy, rs, rp, rs - rp, _prof, 0, bins, worn, NO_START)
     q, fn, ft = contact_force_local(x, hx, hy, rp, delta, nrm, ddot, vt, arm, h1, k, n_exp, ce, dd0, cf, fv0, fv1)
     for a in ti.static(range(7)):
         _out[a] = q[a]
