@@ -135,3 +135,18 @@ def test_life_needs_clearance_joints_and_ensemble_refuses_life_studies(tmp_path,
     assert "tisolar life" in capsys.readouterr().err
     with pytest.raises(LifeError):
         LifeSettings(cycles=math.nan)
+
+
+def test_curvature_limit_keeps_the_groove_within_the_pin():
+    from tisolar.life import curvature_excess, limit_curvature
+    ph = np.radians(np.arange(360) - 179.5)
+    c = 2e-4
+    narrow = 5e-6 * np.exp(-0.5 * (ph / np.radians(3)) ** 2)       # 3°-wide, 2.5 % of c: too curved
+    assert curvature_excess(narrow, c, 0.5) > 0
+    out, sigma = limit_curvature(narrow, c, 0.5)
+    assert sigma > 0 and curvature_excess(out, c, 0.5) <= 0
+    assert curvature_excess(limit_curvature(narrow, c, 0.5 * (1 - 1e-3))[0], c, 0.5) <= 1e-9  # least σ
+    assert abs(out.sum() - narrow.sum()) <= 1e-12 * narrow.sum() and out.min() >= 0
+    gentle = 1e-6 * (1 + np.cos(ph))                              # an eccentric wear, far within the pin
+    same, s0 = limit_curvature(gentle, c, 0.5)
+    assert s0 == 0 and np.array_equal(same, gentle)
