@@ -5,6 +5,7 @@ Each instance (one hinge of a study) repeats, update after update:
 1. simulate one **duty cycle** (by default the base model over ``t_end``: the manoeuvre and
    the sunrise) from the same initial state, with the sleeve worn by the profile W reached
    so far (the contact meets it, :mod:`tisolar.kernels.worn`);
+   The contact meets W within the pin's curvature (``conformity_margin``).
 2. take the cycle's wear profile ΔW and **extrapolate** it over N cycles,
    N = ⌊β c / max ΔW⌋ bounded to [1, cycles left], so that the profile changes by at most
    the fraction β (``max_update_fraction``) of the clearance c per update;
@@ -57,11 +58,11 @@ class LifeSettings:
             bin-scale pattern does not repeat from cycle to cycle, and multiplied by 10⁴–10⁵
             cycles it would carve a comb the pin — nearly as wide as the sleeve — cannot
             follow. The smoothing keeps the worn area (docs/wear.md).
-        conformity_margin: after each update the profile is smoothed (area kept) by the
-            least σ for which the sleeve curves at most (1 − margin) as much as the pin
-            allows, w″ ≥ −(1 − margin)(c + w): a groove cut by the pin is no more curved
-            than the pin, and at that limit the contact point is indeterminate
-            (:func:`limit_curvature`) [-].
+        conformity_margin: the contact of each duty cycle meets the worn profile smoothed
+            (area kept) by the least σ for which the sleeve curves at most (1 − margin) as
+            much as the pin allows, w″ ≥ −(1 − margin)(c + w): a groove cut by the pin is no
+            more curved than the pin, and at that limit the contact point is indeterminate
+            (:func:`limit_curvature`); the wear record keeps Archard's increments [-].
     """
     cycles: float
     max_update_fraction: float = 0.01
@@ -170,7 +171,10 @@ def extrapolate_wear(cycle: Callable[[np.ndarray, np.ndarray], tuple[np.ndarray,
         active = np.nonzero((done < target) & ~failed & (upd < settings.max_updates))[0]
         if not len(active):
             break
-        raw, metrics = cycle(active, W[active])
+        # the contact meets the worn profile within the pin's curvature; the wear record W
+        # keeps Archard's increments as they are
+        geo = [limit_curvature(W[i], c[i], settings.conformity_margin) for i in active]
+        raw, metrics = cycle(active, np.array([g[0] for g in geo]).reshape(len(active), -1))
         raw = np.asarray(raw, float)
         dW = smooth_profile(raw, settings.smoothing_deg)
         peak = dW.max(axis=1)
@@ -185,15 +189,16 @@ def extrapolate_wear(cycle: Callable[[np.ndarray, np.ndarray], tuple[np.ndarray,
             else:
                 n_upd = left                    # a cycle that does not wear: the rest of the mission at once
             depth0 = float(W[i].max())
-            sigma = 0.0
+            sigma = geo[j][1]
             if ok:
-                W[i], sigma = limit_curvature(W[i] + n_upd * dW[j], c[i], settings.conformity_margin)
+                W[i] += n_upd * dW[j]
             rows.append(dict(instance=int(i), update=int(upd[i]), cycles_start=float(done[i]),
                              cycles_in_update=n_upd, cycles_end=float(done[i] + n_upd),
-                             wear_depth_start=depth0, effective_clearance_start=float(c[i] + depth0),
+                             wear_depth_start=depth0, contact_depth_start=float(geo[j][0].max()),
+                             effective_clearance_start=float(c[i] + geo[j][0].max()),
                              cycle_wear_depth=float(peak[j]), cycle_wear_depth_raw=float(raw[j].max()),
                              wear_depth_end=float(W[i].max()),
-                             effective_clearance_end=float(c[i] + W[i].max()), profile_smoothing_deg=sigma,
+                             contact_smoothing_deg=sigma,
                              **{k: v for k, v in metrics[j].items() if k in CYCLE_COLUMNS}))
             state["profiles"].append(W[i].copy())
             done[i] += n_upd
@@ -207,7 +212,8 @@ def extrapolate_wear(cycle: Callable[[np.ndarray, np.ndarray], tuple[np.ndarray,
 class LifeResult:
     """``updates`` (one row per instance and update: cycles, depths, effective clearance and
     the duty cycle's metrics), ``profiles`` (instance, update, cycles_end, angle_deg,
-    wear_depth: the profile after each update), ``summary`` (per instance: its parameters,
+    wear_depth: Archard's record after each update, contact_depth: the same within the pin's
+    curvature, which the next cycle's contact meets), ``summary`` (per instance: its parameters,
     the mission's wear, and how wear rate and jitter grew from the first cycle to the last)."""
     updates: pd.DataFrame
     profiles: pd.DataFrame
@@ -359,10 +365,14 @@ def _result(study, settings, instances, state, bins, fp, wall) -> LifeResult:
     W = state["W"]
     rows = pd.DataFrame(state["rows"])
     P = np.array(state["profiles"]).reshape(-1, bins)
+    clear = np.array([p.joint.clearance for p in instances])
+    margin = settings.conformity_margin
+    G = np.array([limit_curvature(P[k], clear[i], margin)[0] for k, i in enumerate(rows["instance"])]).reshape(-1, bins)
     profiles = pd.DataFrame({"instance": np.repeat(rows["instance"].to_numpy(), bins),
                              "update": np.repeat(rows["update"].to_numpy(), bins),
                              "cycles_end": np.repeat(rows["cycles_end"].to_numpy(), bins),
-                             "angle_deg": np.tile(angles, len(rows)), "wear_depth": P.reshape(-1)})
+                             "angle_deg": np.tile(angles, len(rows)), "wear_depth": P.reshape(-1),
+                             "contact_depth": G.reshape(-1)})
     profiles = profiles.sort_values(["instance", "update"], kind="stable").reset_index(drop=True)
     summary = table_from_instances(instances)
     summary.insert(0, "instance", np.arange(len(instances)))
@@ -376,7 +386,9 @@ def _result(study, settings, instances, state, bins, fp, wall) -> LifeResult:
     summary["life_status"] = np.where(state["failed"], "failed",
                                       np.where(state["cycles"] >= settings.cycles, "finished", "max_updates"))
     summary["life_wear_depth"] = W.max(axis=1)
-    summary["life_effective_clearance"] = summary["joint.clearance"] + W.max(axis=1)
+    final_contact = np.array([limit_curvature(W[i], clear[i], margin)[0].max() for i in range(len(W))])
+    summary["life_contact_depth"] = final_contact
+    summary["life_effective_clearance"] = summary["joint.clearance"] + final_contact
     summary["wear_rate_growth"] = (last["cycle_wear_depth"] / first["cycle_wear_depth"]).reindex(summary["instance"]).to_numpy()
     for col in ("attitude_jitter_after_settle", "attitude_rms_after_settle", "max_abs_contact_force"):
         if col in updates.columns:

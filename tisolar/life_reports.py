@@ -12,7 +12,7 @@ from .files import write_csv
 
 __all__ = ["life_map", "write_life_reductions"]
 
-MAP_VALUES = ("life_wear_depth", "wear_rate_growth", "attitude_jitter_after_settle_growth",
+MAP_VALUES = ("life_wear_depth", "life_contact_depth", "wear_rate_growth", "attitude_jitter_after_settle_growth",
               "attitude_rms_after_settle_growth", "max_abs_contact_force_growth")
 
 
@@ -46,7 +46,7 @@ def write_life_reductions(spec, res, out: Path) -> list[Path]:
         written.append(write_csv(tbl, out / "life_map.csv"))
         if len(axes) == 2 and len(tbl):
             written.append(plot_heatmap(tbl, axes[0], axes[1], "life_wear_depth_mean", out / "life_map_wear.png",
-                                        label="sleeve wear depth over the mission [m] (mean of the members)",
+                                        label="deepest sleeve wear over the mission [m] (mean of the members)",
                                         title=f"{res.metadata.get('life', {}).get('cycles', 0):.3g} cycles"))
             if "attitude_jitter_after_settle_growth_mean" in tbl:
                 written.append(plot_heatmap(tbl, axes[0], axes[1], "attitude_jitter_after_settle_growth_mean",
@@ -84,9 +84,12 @@ def write_life_reductions(spec, res, out: Path) -> list[Path]:
         g = p[p["update"] == k]
         ax[0, 0].plot(g["angle_deg"], g["wear_depth"] * 1e6, color=plt.cm.magma(0.85 * k / max(len(ups) - 1, 1)),
                       lw=1.0, label=f"{g['cycles_end'].iloc[0]:.3g} cycles" if k in (ups[0], ups[-1]) else None)
+    g = p[p["update"] == ups[-1]]
+    ax[0, 0].plot(g["angle_deg"], g["contact_depth"] * 1e6, "k--", lw=1.0,
+                  label="within the pin's curvature (what the contact meets)")
     ax[0, 0].set_xlabel("angle around the sleeve, body frame [deg]")
     ax[0, 0].set_ylabel("wear depth [µm]")
-    ax[0, 0].set_title(f"instance {deepest}: the worn profile after each update")
+    ax[0, 0].set_title(f"instance {deepest}: Archard's wear record after each update")
     ax[0, 0].legend()
     ax[0, 0].grid(alpha=0.3)
     written.append(save(fig, out / "life_profiles.png"))
