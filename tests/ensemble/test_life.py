@@ -146,7 +146,8 @@ def test_curvature_limit_keeps_the_groove_within_the_pin():
     assert curvature_excess(narrow, c, 0.5) > 0
     out, sigma = limit_curvature(narrow, c, 0.5)
     assert sigma > 0 and curvature_excess(out, c, 0.5) <= 0
-    assert curvature_excess(limit_curvature(narrow, c, 0.5 * (1 - 1e-3))[0], c, 0.5) <= 1e-9  # least σ
+    from tisolar.life import smooth_profile as smooth
+    assert curvature_excess(smooth(narrow, 0.99 * sigma), c, 0.5) > 0          # the least σ
     assert abs(out.sum() - narrow.sum()) <= 1e-12 * narrow.sum() and out.min() >= 0
     gentle = 1e-6 * (1 + np.cos(ph))                              # an eccentric wear, far within the pin
     same, s0 = limit_curvature(gentle, c, 0.5)
