@@ -11,8 +11,9 @@ def load(path):
     """The result in a folder written by tisolar.
 
     Returns a :class:`tisolar.results.SimulationResult` for ``tisolar run`` / ``paper``
-    folders (wide time series) and a :class:`tisolar.study.EnsembleResult` for study
-    folders (long time series, wear profiles, the shard timing table); metadata (provenance,
+    folders (wide time series), a :class:`tisolar.study.EnsembleResult` for study
+    folders (long time series, wear profiles, the shard timing table) and a
+    :class:`tisolar.life.LifeResult` for ``tisolar life`` folders; metadata (provenance,
     the study file) as written. Units of every column: :func:`tisolar.files.read_parquet_units`.
 
     Raises:
@@ -23,6 +24,11 @@ def load(path):
     from .files import read_parquet_metadata
     from .outdir import MARKER_NAME
     out = Path(path)
+    if (out / "life_summary.parquet").is_file():
+        from .life import LifeResult
+        meta = read_parquet_metadata(out / "life_summary.parquet")
+        tables = {k: pd.read_parquet(out / f"life_{k}.parquet") for k in ("updates", "profiles", "summary")}
+        return LifeResult(**tables, metadata=meta, wall_time=float(meta.get("wall_time_s", 0.0)))
     summary_file = out / "summary.parquet"
     if not summary_file.is_file():
         raise FileNotFoundError(f"{out}: no summary.parquet (not a finished tisolar run or study)")

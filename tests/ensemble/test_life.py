@@ -39,7 +39,9 @@ def test_quick_life_study_end_to_end(tmp_path):
     p = pd.read_parquet(out / "life_profiles.parquet")
     last = p[p["update"] == p.groupby("instance")["update"].transform("max")]
     assert np.allclose(last.groupby("instance")["wear_depth"].max().to_numpy(), s["life_wear_depth"].to_numpy())
-    assert tisolar.__version__
+    back = tisolar.load(out)                      # the folder reads back as the result that wrote it
+    pd.testing.assert_frame_equal(back.updates, u)
+    assert back.metadata["life"]["cycles"] == 1e6 and back.wall_time > 0
 
 
 def _synthetic_study(n=3):
