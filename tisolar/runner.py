@@ -103,7 +103,9 @@ def simulate(params: "InstanceParams | Sequence[InstanceParams] | pd.DataFrame",
             the memory limit is refused before anything is allocated.
         sleeve_wear: worn sleeves for clearance-joint instances, (n, wear.bin_count) wear
             depth per bin [m] in the layout of ``wear_profiles`` (e.g. a previous run's
-            profile, scaled): the contact meets the worn profile (docs/wear.md). The wear
+            profile, scaled): the contact meets the worn profile (docs/wear.md). A profile
+            more curved than the pin makes the contact point ill-posed and the steps tiny;
+            :func:`tisolar.life.limit_curvature` brings it within the pin's curvature. The wear
             this run accumulates starts from zero and is reported apart from it.
     """
     from .engine import get_engine

@@ -61,10 +61,14 @@ def wilson_interval(successes, n, z: float = 1.96):
 
 def group_stats(summary: pd.DataFrame, by: Sequence[str], value: str,
                 quantiles: Sequence[float] = (0.1, 0.5, 0.9)) -> pd.DataFrame:
-    """Mean, std, count and quantiles of ``value`` per group (finished instances only)."""
+    """Mean with its 95 % Student-t interval (``mean_lo``, ``mean_hi``; NaN below two members),
+    std, count and quantiles of ``value`` per group (finished instances only)."""
+    from .statistics import mean_interval
     ok = summary[summary["status"] == "finished"]
     g = ok.groupby(list(by))[value]
     out = pd.DataFrame({"mean": g.mean(), "std": g.std(), "count": g.count()})
+    ci = g.apply(lambda v: pd.Series(mean_interval(v.to_numpy(float))[1:], index=["mean_lo", "mean_hi"])).unstack()
+    out["mean_lo"], out["mean_hi"] = ci["mean_lo"], ci["mean_hi"]
     for q in quantiles:
         out[f"q{int(round(q * 100)):02d}"] = g.quantile(q)
     return out.reset_index()
