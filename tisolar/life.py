@@ -305,7 +305,6 @@ def run_life(study, settings: LifeSettings, *, arch: str | None = None, out_dir=
     settings only). ``cycle`` replaces the simulated duty cycle (see :func:`extrapolate_wear`);
     ``finish`` is called with the result while the folder is still held (maps, plots).
     """
-    from .params.instance import InstanceParams  # noqa: F401  (params are validated by the study)
     stream = stream or sys.stderr
     t0 = time.perf_counter()
     study.validate()
@@ -386,7 +385,9 @@ def _result(study, settings, instances, state, bins, fp, wall) -> LifeResult:
     summary["life_status"] = np.where(state["failed"], "failed",
                                       np.where(state["cycles"] >= settings.cycles, "finished", "max_updates"))
     summary["life_wear_depth"] = W.max(axis=1)
-    final_contact = np.array([limit_curvature(W[i], clear[i], margin)[0].max() for i in range(len(W))])
+    # each instance's last row holds its final profile: its contact depth is that row's
+    last_row = rows.reset_index(drop=True).groupby("instance")["update"].idxmax().reindex(range(len(W)))
+    final_contact = G[last_row.to_numpy()].max(axis=1)
     summary["life_contact_depth"] = final_contact
     summary["life_effective_clearance"] = summary["joint.clearance"] + final_contact
     summary["wear_rate_growth"] = (last["cycle_wear_depth"] / first["cycle_wear_depth"]).reindex(summary["instance"]).to_numpy()

@@ -12,7 +12,7 @@ import taichi as ti
 
 from .worn import NO_START, worn_gap
 
-__all__ = ["ln_normal_force", "friction_factor", "relative_motion", "contact_kinematics", "contact_frame",
+__all__ = ["ln_normal_force", "friction_factor", "relative_motion", "contact_frame",
            "contact_force_local"]
 
 
@@ -51,21 +51,6 @@ def relative_motion(x: ti.template(), xd: ti.template(), hx: ti.f64, hy: ti.f64)
     s2 = x[5] * x[5] + x[6] * x[6]
     omega_p = (x[5] * xd[6] - x[6] * xd[5]) / s2
     return d, dd, omega_p
-
-
-@ti.func
-def contact_kinematics(x: ti.template(), xd: ti.template(), hx: ti.f64, hy: ti.f64,
-                       rs: ti.f64, rp: ti.f64):
-    """Eccentricity d = r_j − r_i (47), |d|, n (48), δ̇ and the tangential slip speed v_t.
-
-    Returns (d (2,), dist, n (2,), delta_dot, v_t).
-    """
-    d, dd, omega_p = relative_motion(x, xd, hx, hy)
-    dist = d.norm()
-    n = d / ti.max(dist, 1e-300)
-    t = ti.Vector([-n[1], n[0]])
-    vt = dd.dot(t) + omega_p * rp - xd[2] * rs
-    return d, dist, n, dd.dot(n), vt
 
 
 @ti.func
