@@ -99,8 +99,12 @@ class GeneralizedAlpha:
                     self.state.lam[i, k] = self.ws.rhs[i, self.nq + k]
 
     @ti.func
-    def newton_step(self, i, t0, h):
-        """One generalized-α step from t0 to t0 + h; returns (ok, reason, Newton iterations)."""
+    def newton_step(self, i, t0, h, thermal_ok):
+        """One generalized-α step from t0 to t0 + h; returns (ok, reason, Newton iterations).
+
+        ``thermal_ok = 0``: the multirate thermal step this step needs did not converge
+        (the step is rejected without Newton). Single-rate thermal advances here.
+        """
         p = self.model.par[i]
         am = p.alpha_m
         af = p.alpha_f
@@ -110,9 +114,9 @@ class GeneralizedAlpha:
         ok = 0
         reason = FailReason.NEWTON_DIVERGED
         it = 0
-        thermal_ok = 1
-        if p.thermal_load == ThermalMode.FEM:
-            thermal_ok = self.thermal.advance(i, t0, h)
+        th_ok = thermal_ok
+        if p.thermal_load == ThermalMode.FEM and p.thermal_step == 0.0:
+            th_ok = self.thermal.advance(i, t0, h)
         self.thermal.element_loads(i, t1)
         for j in range(self.nq):
             a_new = (self.state.acc[i, j] - am * self.state.agen[i, j]) / (1.0 - am)  # predictor q̈₊ = q̈
@@ -137,7 +141,7 @@ class GeneralizedAlpha:
             reuse = 1
         d_prev = 0.0
         max_iter = p.integrator_newton_max_iter
-        if thermal_ok == 0:
+        if th_ok == 0:
             reason = FailReason.THERMAL_NOT_CONVERGED     # retried with a shorter step
             max_iter = 0
         while it < max_iter and ok == 0:
@@ -187,6 +191,11 @@ class GeneralizedAlpha:
         return ok, reason, it
 
     @ti.func
+    def single_rate_fem(self, i):
+        p = self.model.par[i]
+        return p.thermal_load == ThermalMode.FEM and p.thermal_step == 0.0
+
+    @ti.func
     def save_step_start(self, i):
         for j in range(self.nq):
             self.ws.q0[i, j] = self.state.q[i, j]
@@ -195,7 +204,7 @@ class GeneralizedAlpha:
             self.ws.agen0[i, j] = self.state.agen[i, j]
         for k in ti.static(range(3)):
             self.ws.lam0[i, k] = self.state.lam[i, k]
-        if self.model.par[i].thermal_load == ThermalMode.FEM:
+        if self.single_rate_fem(i):
             self.thermal.save_start(i)
 
     @ti.func
@@ -207,7 +216,7 @@ class GeneralizedAlpha:
             self.state.agen[i, j] = self.ws.agen0[i, j]
         for k in ti.static(range(3)):
             self.state.lam[i, k] = self.ws.lam0[i, k]
-        if self.model.par[i].thermal_load == ThermalMode.FEM:
+        if self.single_rate_fem(i):
             self.thermal.restore_start(i)
 
     @ti.kernel
@@ -245,8 +254,13 @@ class GeneralizedAlpha:
             if ti.abs(t_target - t - h) <= 1e-6 * h:
                 h = t_target - t
                 landing = 1
+            thermal_ok = 1
+            if p.thermal_load == ThermalMode.FEM and p.thermal_step > 0.0:
+                # multirate: the columns run ahead on their own step, from accepted states only,
+                # so a rejected mechanical step never has to undo them
+                thermal_ok = self.thermal.catch_up(i, t + h)
             self.save_step_start(i)
-            ok, reason, it = self.newton_step(i, t, h)
+            ok, reason, it = self.newton_step(i, t, h, thermal_ok)
             iters += it
             grow = 2.0
             if ok == 1 and p.integrator_adaptive == 1:

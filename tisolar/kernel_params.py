@@ -41,7 +41,7 @@ PLAIN_PATHS = (
     "drive.enabled", "drive.force_amplitude", "drive.ramp_time", "drive.hold_end",
     "thermal.load", "thermal.sunrise_time", "thermal.time_constant", "thermal.axial_strain_steady",
     "thermal.penumbra_duration", "thermal.penumbra_shape", "thermal.solar_flux",
-    "thermal.initial_temperature", "thermal.theta",
+    "thermal.initial_temperature", "thermal.theta", "thermal.step",
     "panel.absorptivity", "panel.emissivity_up", "panel.emissivity_low", "panel.face_thickness",
     "panel.core_thickness", "panel.face_conductivity", "panel.core_conductivity",
     "tip_load.force_x", "tip_load.force_y",

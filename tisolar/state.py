@@ -26,6 +26,12 @@ class State:
         metric_max: running max |·| of the :data:`tisolar.dims.METRIC_NAMES` (N, metric_count).
         temp: through-thickness nodal temperatures, bottom → top, per panel element
             (N, elem_count, thermal_node_count) [K].
+        temp_prev, thermal_window, thermal_loads: the multirate thermal step (``thermal.step``
+            > 0) the mechanical steps are inside: its start and end times [t_a, t_b] [s], the
+            temperatures at t_a (``temp`` holds those at t_b) [K] and (ε_T, κ_T) of every
+            element at t_a then at t_b [-, 1/m]; the structure reads the loads interpolated
+            linearly in t. An empty window (t_a = t_b, the single-rate path) means the loads
+            are read from ``temp`` directly.
         wear: Archard wear depth of the sleeve per angular bin, body frame, bin k centred at
             −π + (k + ½)·2π/bins (N, wear_bin_count) [m].
         contact_on, contact_vel0: clearance-joint contact flag at the last accepted step and
@@ -59,6 +65,9 @@ class State:
             "newton_count": ti.field(i32, shape=n), "jac_count": ti.field(i32, shape=n),
             "metric_max": ti.field(f64, shape=(n, dims.metric_count)),
             "temp": ti.field(f64, shape=(n, dims.elem_count, dims.thermal_node_count)),
+            "temp_prev": ti.field(f64, shape=(n, dims.elem_count, dims.thermal_node_count)),
+            "thermal_window": ti.field(f64, shape=(n, 2)),
+            "thermal_loads": ti.field(f64, shape=(n, dims.elem_count, 4)),
             "wear": ti.field(f64, shape=(n, dims.wear_bin_count)),
             "contact_on": ti.field(i32, shape=n), "contact_vel0": ti.field(f64, shape=n),
             "impact_count": ti.field(i32, shape=n), "slip_total": ti.field(f64, shape=n),

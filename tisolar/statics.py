@@ -83,6 +83,7 @@ class Statics:
                     self.fail(i, FailReason.THERMAL_NOT_CONVERGED, t)
                 t = t_end if t_end - t <= dt * (1.0 + 1e-9) else t + h
             self.state.t[i] = t
+            self.integrator.thermal.close_window(i, t)
             self.integrator.thermal.element_loads(i, t)
 
     @ti.kernel

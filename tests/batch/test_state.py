@@ -65,13 +65,16 @@ def test_thermal_non_convergence_is_a_reason():
     eng.integrator.initialize()
     eng.statics.thermal_only(1.0, 1.0)
     assert _reason(eng) == (Status.FAILED, FailReason.THERMAL_NOT_CONVERGED)
-    # in a run, the step is retried shorter, and fails once no shorter step is allowed
-    q = p.replace({"integrator.dt": 1.0, "integrator.dt_min": 1.0})
-    eng = get_engine([q])
-    eng.integrator.initialize()
-    eng.integrator.advance(1.0)
-    assert _reason(eng) == (Status.FAILED, FailReason.THERMAL_NOT_CONVERGED)
-    assert eng.state.fail_time.to_numpy()[0] == 0.0
+    # in a run, the step is retried shorter, and fails once no shorter step is allowed:
+    # single-rate (the columns on the structural step), and multirate, where a column step
+    # H = 10 s is split down to 16 sub-steps before it counts as not converged
+    for thermal_step in (0.0, 10.0):
+        q = p.replace({"integrator.dt": 1.0, "integrator.dt_min": 1.0, "thermal.step": thermal_step})
+        eng = get_engine([q])
+        eng.integrator.initialize()
+        eng.integrator.advance(1.0)
+        assert _reason(eng) == (Status.FAILED, FailReason.THERMAL_NOT_CONVERGED), thermal_step
+        assert eng.state.fail_time.to_numpy()[0] == 0.0
 
 
 def test_static_non_convergence_and_non_finite_are_reasons():

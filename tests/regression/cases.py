@@ -22,6 +22,7 @@ VARIANTS = {
     "IJ-T-M+sun": ("IJ-T-M", {"thermal.sunrise_time": 0.0}),
     "CJ-T-M+sun": ("CJ-T-M", {"thermal.sunrise_time": 0.0}),
     "IJ-T-M+sun+dense": ("IJ-T-M", {"thermal.sunrise_time": 0.0, "integrator.linear_solver": "dense"}),
+    "IJ-T-M+sun+single-rate": ("IJ-T-M", {"thermal.sunrise_time": 0.0, "thermal.step": 0.0}),
     "CJ-M+full-newton": ("CJ-M", {"integrator.jacobian_reuse": False}),
 }
 
@@ -33,9 +34,15 @@ REFERENCE = {
     # fixed-step cases (whose steps end on the grid) unchanged bit for bit; the adaptive
     # (clearance) cases now interpolated between their own steps onto the grid times
     # (their samples used to sit up to 0.8 ms past them); three peak_* columns added.
-    "commit": "742a402",
-    "date": "2026-12-13",
-    "why": "time series on the output grid with envelopes (issue 13); summary as in 1de7c54",
+    # 2026-12-14: multirate thermal (issue 12): the FEM columns advance on their own step
+    # (thermal.step = 10 ms by default) with the loads interpolated. With thermal.step = 0
+    # the code reproduced the previous table bit for bit (every column, summary and series);
+    # the FEM cases now differ from it by the multirate error (tests/verification/
+    # test_thermal.py bounds it), the others are unchanged bit for bit; the single-rate
+    # reference is kept as the case IJ-T-M+sun+single-rate; the thermal.step column added.
+    "commit": "multirate thermal (issue 12)",
+    "date": "2026-12-14",
+    "why": "thermal FEM on its own step by default; single-rate kept as a case",
 }
 
 

@@ -81,3 +81,36 @@ def test_temperature_columns_are_nan_without_fem():
     assert res.instance(0)["dT_root"].isna().all()
     assert res.instance(1)["T_up_root"].notna().all()
     assert np.isnan(res.summary.loc[0, "final_dT_root"])
+
+
+def test_multirate_thermal_agrees_with_single_rate():
+    # the columns on their own step H, the loads interpolated for the mechanical steps in
+    # between, against the single-rate reference (columns advanced with every 1 ms step).
+    # A sharp sunrise (1 s penumbra, at t = 0) while the manoeuvre bends the panel is the
+    # hardest case for the staggered incidence and the interpolation
+    sharp = {"thermal.sunrise_time": 0.0, "thermal.penumbra_duration": 1.0}
+    steps = (0.0, 0.005, 0.01, 0.05)
+    params = [preset("IJ-T-M", {**sharp, "thermal.step": h}) for h in steps]
+    # a mechanical step longer than H: several thermal steps per mechanical step
+    slow = {**sharp, "body.fixed": True, "integrator.dt": 2e-2}
+    params += [preset("I", {**slow, "thermal.step": 0.0}), preset("I", {**slow, "thermal.step": 0.005})]
+    res = simulate(params, t_end=2.0, output_dt=0.05)
+    assert res.all_finished
+    ts = res.timeseries
+    run = [ts[ts["instance"] == k].sort_values("t") for k in range(len(params))]
+
+    def err(k, col, ref=0):
+        return float(np.max(np.abs(run[k][col].to_numpy() - run[ref][col].to_numpy())))
+
+    assert run[0]["dT_root"].max() > 5.0 and run[0]["thermal_curvature"].abs().max() > 1e-3  # the sun acts
+    # at the default H = 10 ms: far inside the accuracy the peer benchmark asks of a step
+    # (1e-5 rad, 1e-4 m) and the thermal records' 1e-3 K
+    assert err(2, "body_theta") < 1e-6
+    assert err(2, "tip_y_rel") < 1e-5
+    assert err(2, "T_up_root") < 1e-3
+    assert err(2, "thermal_curvature") < 1e-4 * run[0]["thermal_curvature"].abs().max()
+    # and the difference shrinks with H (it is the multirate error, not another model)
+    for col in ("T_up_root", "dT_mean", "tip_y_rel"):
+        assert err(1, col) < err(2, col) < err(3, col), col
+    assert err(5, "T_up_root", ref=4) < 1e-3
+    assert err(5, "thermal_curvature", ref=4) < 1e-4 * run[4]["thermal_curvature"].abs().max()

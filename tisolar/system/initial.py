@@ -67,6 +67,11 @@ class InitialState(Part):
         for e in range(self.n_elem):
             for k in range(self.n_tn):
                 self.state.temp[i, e, k] = p.thermal_initial_temperature
+                self.state.temp_prev[i, e, k] = p.thermal_initial_temperature
+            for k in ti.static(range(4)):
+                self.state.thermal_loads[i, e, k] = 0.0     # T = T_0: no thermal load
+        self.state.thermal_window[i, 0] = 0.0
+        self.state.thermal_window[i, 1] = 0.0
         for k in range(self.n_bins):
             self.state.wear[i, k] = 0.0
         self.state.contact_on[i] = 0

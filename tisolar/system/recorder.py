@@ -80,10 +80,10 @@ class Recorder(Part):
         t_up_m = 0.0
         t_low_m = 0.0
         for e in range(self.n_elem):
-            t_up_m += self.state.temp[i, e, nt - 1] / self.n_elem
-            t_low_m += self.state.temp[i, e, 0] / self.n_elem
-        t_up_r = self.state.temp[i, 0, nt - 1]
-        t_low_r = self.state.temp[i, 0, 0]
+            t_up_m += self.thermal.node_temperature(i, e, nt - 1, t) / self.n_elem
+            t_low_m += self.thermal.node_temperature(i, e, 0, t) / self.n_elem
+        t_up_r = self.thermal.node_temperature(i, 0, nt - 1, t)
+        t_low_r = self.thermal.node_temperature(i, 0, 0, t)
         o[_O["T_up_root"]] = t_up_r
         o[_O["T_low_root"]] = t_low_r
         o[_O["dT_root"]] = t_up_r - t_low_r

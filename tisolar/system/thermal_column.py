@@ -15,6 +15,8 @@ COLUMN_NEWTON_MAX_ITER = 20
 """Newton iterations of one column step before it counts as not converged."""
 COLUMN_NEWTON_TOL = 1e-10
 """Largest temperature correction of a converged column Newton iteration [K]."""
+_WINDOW_MAX_SPLIT = 16
+"""Most sub-steps a multirate thermal step is split into before it counts as not converged."""
 
 
 @ti.data_oriented
@@ -45,15 +47,48 @@ class ThermalColumns(Part):
         return h, rhoc, k, eab
 
     @ti.func
+    def column_loads(self, i, e):
+        """(ε_T, κ_T) of element e from its column's current temperatures ``temp``: layer-wise
+        resultants of the piecewise-linear profile, N_T = ∫Eα(T − T_0) dA,
+        M_T = ∫Eα(T − T_0) y dA, ε_T = N_T/EA and κ_T = −M_T/EI (a hotter upper face bends
+        the panel clockwise)."""
+        p = self.model.par[i]
+        n_t = 0.0
+        m_t = 0.0
+        y = -0.5 * (2.0 * p.panel_face_thickness + p.panel_core_thickness)
+        for j in range(self.n_tn - 1):
+            h, _, _, eab = self.column_element(i, j)
+            ta = self.state.temp[i, e, j] - p.thermal_initial_temperature
+            tb = self.state.temp[i, e, j + 1] - p.thermal_initial_temperature
+            n_t += eab * h * 0.5 * (ta + tb)
+            m_t += eab * h * (ta * (2.0 * y + (y + h)) + tb * (y + 2.0 * (y + h))) / 6.0
+            y += h
+        return n_t / p.ea, -m_t / p.ei
+
+    @ti.func
+    def window_weight(self, i, t):
+        """Where t lies in the multirate thermal window, w ∈ [0, 1] (t_a → 0, t_b → 1), and
+        whether the window is open (t_b > t_a); an empty window reads ``temp`` directly."""
+        t_a = self.state.thermal_window[i, 0]
+        t_b = self.state.thermal_window[i, 1]
+        w = 1.0
+        is_open = 0
+        if t_b > t_a:
+            is_open = 1
+            w = ti.min(1.0, ti.max(0.0, (t - t_a) / (t_b - t_a)))
+        return w, is_open
+
+    @ti.func
     def element_loads(self, i, t):
         """Free thermal strain ε_T and curvature κ_T of every element at time t, into
         Workspace.elem_load.
 
-        prescribed: the κ_ss (1 − e^{−(t−t_sun)/τ}) history; fem: layer-wise resultants of
-        the column's piecewise-linear profile, N_T = ∫Eα(T − T_0) dA, M_T = ∫Eα(T − T_0) y dA,
-        ε_T = N_T/EA and κ_T = −M_T/EI (a hotter upper face bends the panel clockwise).
+        prescribed: the κ_ss (1 − e^{−(t−t_sun)/τ}) history; fem: the column resultants
+        (:meth:`column_loads`), interpolated linearly between the ends of the multirate
+        thermal step when one is open.
         """
         p = self.model.par[i]
+        w, is_open = self.window_weight(i, t)
         for e in range(self.n_elem):
             eps_t = 0.0
             kap_t = 0.0
@@ -62,20 +97,84 @@ class ThermalColumns(Part):
                 eps_t = p.thermal_axial_strain_steady * f
                 kap_t = p.kappa_ss * f
             elif p.thermal_load == ThermalMode.FEM:
-                n_t = 0.0
-                m_t = 0.0
-                y = -0.5 * (2.0 * p.panel_face_thickness + p.panel_core_thickness)
-                for j in range(self.n_tn - 1):
-                    h, _, _, eab = self.column_element(i, j)
-                    ta = self.state.temp[i, e, j] - p.thermal_initial_temperature
-                    tb = self.state.temp[i, e, j + 1] - p.thermal_initial_temperature
-                    n_t += eab * h * 0.5 * (ta + tb)
-                    m_t += eab * h * (ta * (2.0 * y + (y + h)) + tb * (y + 2.0 * (y + h))) / 6.0
-                    y += h
-                eps_t = n_t / p.ea
-                kap_t = -m_t / p.ei
+                if is_open == 1:
+                    eps_t = (1.0 - w) * self.state.thermal_loads[i, e, 0] + w * self.state.thermal_loads[i, e, 2]
+                    kap_t = (1.0 - w) * self.state.thermal_loads[i, e, 1] + w * self.state.thermal_loads[i, e, 3]
+                else:
+                    eps_t, kap_t = self.column_loads(i, e)
             self.ws.elem_load[i, e, 0] = eps_t
             self.ws.elem_load[i, e, 1] = kap_t
+
+    @ti.func
+    def node_temperature(self, i, e, k, t):
+        """Temperature of node k of column e at time t [K] (interpolated inside an open
+        multirate window, as the loads are)."""
+        w, is_open = self.window_weight(i, t)
+        out = self.state.temp[i, e, k]
+        if is_open == 1:
+            out = (1.0 - w) * self.state.temp_prev[i, e, k] + w * self.state.temp[i, e, k]
+        return out
+
+    @ti.func
+    def close_window(self, i, t):
+        """An empty window at t: the loads are read from ``temp`` (reset, thermal-only solves)."""
+        self.state.thermal_window[i, 0] = t
+        self.state.thermal_window[i, 1] = t
+        for e in range(self.n_elem):
+            eps_t, kap_t = self.column_loads(i, e)
+            self.state.thermal_loads[i, e, 2] = eps_t
+            self.state.thermal_loads[i, e, 3] = kap_t
+            for k in range(self.n_tn):
+                self.state.temp_prev[i, e, k] = self.state.temp[i, e, k]
+
+    @ti.func
+    def catch_up(self, i, t_need):
+        """Multirate (``thermal.step`` H > 0): advance the columns by steps of H, with the
+        incidence of the structure as it is now (the last accepted mechanical state), until
+        the window ends at or after t_need [s]; returns 0 if a column did not converge even
+        on H/2^4 (the window is then left where it was)."""
+        p = self.model.par[i]
+        big_h = p.thermal_step
+        ok = 1
+        while ok == 1 and self.state.thermal_window[i, 1] < t_need - 1e-9 * big_h:
+            ok = self.advance_window(i, big_h)
+        return ok
+
+    @ti.func
+    def advance_window(self, i, big_h):
+        """Move the window [t_a, t_b] to [t_b, t_b + H]: one column step of H, split in
+        halves (up to 16 sub-steps) when its Newton on T⁴ does not converge."""
+        t_a = self.state.thermal_window[i, 1]
+        for e in range(self.n_elem):
+            for k in range(self.n_tn):
+                self.state.temp_prev[i, e, k] = self.state.temp[i, e, k]
+        n_sub = 1
+        ok = 0
+        while ok == 0 and n_sub <= _WINDOW_MAX_SPLIT:
+            ok = 1
+            hs = big_h / n_sub
+            for e in range(self.n_elem):
+                for k in range(self.n_tn):
+                    self.state.temp[i, e, k] = self.state.temp_prev[i, e, k]
+            for s in range(n_sub):
+                if ok == 1:
+                    self.save_start(i)
+                    ok = self.advance(i, t_a + s * hs, hs)
+            n_sub *= 2
+        if ok == 1:
+            for e in range(self.n_elem):
+                self.state.thermal_loads[i, e, 0] = self.state.thermal_loads[i, e, 2]
+                self.state.thermal_loads[i, e, 1] = self.state.thermal_loads[i, e, 3]
+                eps_t, kap_t = self.column_loads(i, e)
+                self.state.thermal_loads[i, e, 2] = eps_t
+                self.state.thermal_loads[i, e, 3] = kap_t
+            self.state.thermal_window[i, 0] = t_a
+            self.state.thermal_window[i, 1] = t_a + big_h
+        else:
+            for e in range(self.n_elem):
+                for k in range(self.n_tn):
+                    self.state.temp[i, e, k] = self.state.temp_prev[i, e, k]
+        return ok
 
     @ti.func
     def column_residual(self, i, e, dt, q_abs0, q_abs1):
