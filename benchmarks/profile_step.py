@@ -3,7 +3,7 @@
 Shows: core-microseconds per instance (wall × cores / N) of the parts of one generalized-α
 step of the IJ-T-M preset at N = --n — full assembly (matrix + right-hand side), residual-
 only assembly, structured factorisation, re-solve with stored factors, dense LU, one
-thermal FEM step of the columns — and, for comparison, one whole step as measured by
+thermal FEM step of the columns, the outputs and metrics every accepted step records — and, for comparison, one whole step as measured by
 advance(). Each part runs in its own kernel over the batch, repeated --repeat times on a
 state taken from a running simulation.
 
@@ -66,6 +66,14 @@ def main(argv=None):
             ig.thermal.save_start(i)
             ig.thermal.advance(i, t, h)
 
+    @ti.kernel
+    def outputs():
+        # what every accepted step records: the output channels and the running metrics
+        for i in range(n):
+            o = ig.recorder.outputs(i, st.t[i])
+            vals = ig.recorder.metric_values(i, st.t[i], o)
+            ws.out[i, 0] = o[1] + vals[0]
+
     def timed(fn, *a, before=None):
         if before:
             before()
@@ -87,20 +95,24 @@ def main(argv=None):
             ("structured factorisation", timed(factor, before=lambda: assemble(1))),
             ("re-solve with stored factors", timed(resolve, before=lambda: (assemble(1), factor(), assemble(0)))),
             ("dense LU (reference path)", timed(dense_lu, before=lambda: eng.statics.assemble_all(t, 1.0, h * 0.5, s, s))),
-            ("thermal FEM step (8 columns)", timed(thermal) if p0.thermal.load == "fem" else 0.0)]
+            ("thermal FEM step (8 columns)", timed(thermal) if p0.thermal.load == "fem" else 0.0),
+            ("outputs + metrics of a step", timed(outputs))]
     ig.initialize()
     ig.advance(0.3)
-    s0 = st.step_count.to_numpy()[:n].sum()
+    s0 = st.step_count.to_numpy()[:n].sum() + st.reject_count.to_numpy()[:n].sum()
+    n0 = st.newton_count.to_numpy()[:n].sum()
     t0 = time.perf_counter()
     ig.advance(0.5)
     _ = st.t.to_numpy()
     wall = time.perf_counter() - t0
-    steps = st.step_count.to_numpy()[:n].sum() - s0
+    steps = st.step_count.to_numpy()[:n].sum() + st.reject_count.to_numpy()[:n].sum() - s0
+    newton = st.newton_count.to_numpy()[:n].sum() - n0
     whole = wall * cores / steps * 1e6
     print(f"{args.model}, N = {n}, {cores} cores: core-µs per instance")
     for name, us in rows:
         print(f"  {name:32s} {us:8.2f}")
-    print(f"  {'one whole step (advance)':32s} {whole:8.2f}   ({steps / wall:.0f} instance-steps/s)")
+    print(f"  {'one whole step (advance)':32s} {whole:8.2f}   ({steps / wall:.0f} instance-steps/s, "
+          f"accepted and rejected; {newton / steps:.2f} Newton iterations per step)")
     res = next(us for name, us in rows if name.startswith("residual"))
     rs = next(us for name, us in rows if name.startswith("re-solve"))
     th = next((us for name, us in rows if name.startswith("thermal")), 0.0)

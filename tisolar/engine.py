@@ -1,4 +1,5 @@
-"""One compiled engine (Model + State + Workspace + integrator) per size, reused by batches."""
+"""One compiled engine (Model + State + Workspace + integrator) per mesh, of a fixed capacity,
+reused by every batch."""
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -6,10 +7,29 @@ from dataclasses import dataclass
 from .dims import Dims
 from .params.instance import InstanceParams
 
-__all__ = ["Engine", "get_engine", "MIN_CAPACITY"]
+__all__ = ["Engine", "get_engine", "capacity", "DEFAULT_CAPACITY"]
 
-MIN_CAPACITY = 64
-"""Smallest slot count allocated; batches up to this size share one compiled engine."""
+DEFAULT_CAPACITY = 1024
+"""Instance slots of every engine. The kernels are compiled for the field shapes, so one
+capacity means one compilation (per mesh size and process, then Taichi's offline cache) for
+every batch size up to it; :func:`tisolar.simulate` streams larger batches through the
+engine in chunks of this size. The environment variable ``TISOLAR_CAPACITY`` sets another
+(e.g. larger on a GPU, where thousands of threads are needed to fill the device)."""
+
+
+def capacity() -> int:
+    """The engine capacity in force: ``TISOLAR_CAPACITY`` if set, else :data:`DEFAULT_CAPACITY`."""
+    import os
+    text = os.environ.get("TISOLAR_CAPACITY", "").strip()
+    if not text:
+        return DEFAULT_CAPACITY
+    try:
+        cap = int(text)
+    except ValueError:
+        cap = 0
+    if cap < 1:
+        raise ValueError(f"TISOLAR_CAPACITY = {text!r} must be a whole number of instances >= 1")
+    return cap
 
 
 @dataclass
@@ -28,19 +48,11 @@ class Engine:
 _ENGINES: dict[Dims, Engine] = {}
 
 
-def _capacity(n: int) -> int:
-    cap = MIN_CAPACITY
-    while cap < n:
-        cap *= 2
-    return cap
-
-
 def get_engine(params: list[InstanceParams], *, arch: str = "cpu") -> Engine:
-    """The engine for this batch's size (allocated and compiled on first use), loaded with ``params``.
-
-    Capacities are powers of two from :data:`MIN_CAPACITY`, so a process compiles its
-    kernels once per capacity and mesh size; Taichi's offline cache then serves later
-    processes.
+    """The engine for this batch's mesh (allocated and compiled on first use), loaded with
+    ``params``: every engine has :func:`capacity` slots, so a process compiles its kernels
+    once per mesh size, whatever the batch sizes; Taichi's offline cache then serves later
+    processes. A batch larger than the capacity is refused (``simulate`` chunks it).
     """
     from . import backend
     from .integrator import GeneralizedAlpha
@@ -50,7 +62,11 @@ def get_engine(params: list[InstanceParams], *, arch: str = "cpu") -> Engine:
     from .workspace import Workspace
     backend.init(arch)
     check_batch(params)
-    dims = batch_dims(params, _capacity(len(params)))
+    cap = capacity()
+    if len(params) > cap:
+        raise ValueError(f"a batch of {len(params)} instances exceeds the engine capacity of {cap}: "
+                         "tisolar.simulate streams it in chunks; or set TISOLAR_CAPACITY")
+    dims = batch_dims(params, cap)
     eng = _ENGINES.get(dims)
     if eng is None:
         model = Model(dims)

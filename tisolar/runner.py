@@ -86,7 +86,9 @@ def _names(params: Sequence[InstanceParams], names: Iterable[str] | None) -> lis
 def simulate(params: "InstanceParams | Sequence[InstanceParams] | pd.DataFrame", *, t_end: float,
              output_dt: float = 0.05, arch: str = "cpu", progress: bool = False,
              names: Iterable[str] | None = None, limits=None, sleeve_wear=None) -> SimulationResult:
-    """Simulate a batch from t = 0 to ``t_end`` [s], all instances in parallel.
+    """Simulate a batch from t = 0 to ``t_end`` [s], all instances in parallel (a batch larger
+    than the engine capacity, :func:`tisolar.engine.capacity`, is streamed through it in
+    chunks; the results do not depend on it).
 
     Args:
         params: one instance, a list (they may mix joints and load cases), or a parameter
@@ -108,7 +110,7 @@ def simulate(params: "InstanceParams | Sequence[InstanceParams] | pd.DataFrame",
             :func:`tisolar.life.limit_curvature` brings it within the pin's curvature. The wear
             this run accumulates starts from zero and is reported apart from it.
     """
-    from .engine import get_engine
+    from .engine import capacity
     from .limits import check_job, estimate_job
     params = _as_instances(params)
     for name, v in (("t_end", t_end), ("output_dt", output_dt)):
@@ -116,14 +118,51 @@ def simulate(params: "InstanceParams | Sequence[InstanceParams] | pd.DataFrame",
             raise ValueError(f"{name} = {v!r} must be a finite time > 0 [s]")
     labels = _names(params, names)
     n = len(params)
+    cap = capacity()
+    if sleeve_wear is not None:
+        sleeve_wear = np.asarray(sleeve_wear, dtype=np.float64)
+        if sleeve_wear.ndim != 2 or sleeve_wear.shape[0] != n:
+            raise ValueError(f"sleeve wear profiles: shape {sleeve_wear.shape} given, ({n}, wear.bin_count) "
+                             "(instances, wear.bin_count) required")
     clear = sum(p.joint.kind == "clearance" for p in params) / n
-    check_job(estimate_job(instances=n, batch=n, t_end=t_end, output_dt=output_dt, output_count=len(OUTPUT_NAMES),
-                           clearance_fraction=clear), limits, what=f"a batch of {n} instances to t = {t_end:g} s")
+    check_job(estimate_job(instances=n, batch=min(n, cap), t_end=t_end, output_dt=output_dt,
+                           output_count=len(OUTPUT_NAMES), clearance_fraction=clear), limits,
+              what=f"a batch of {n} instances to t = {t_end:g} s")
     t0 = time.perf_counter()
     if progress:
-        sys.stderr.write(f"[tisolar] building and compiling the batch of {n} instances (the first batch of a size "
+        sys.stderr.write(f"[tisolar] building and compiling the batch of {n} instances (the first batch of a mesh "
                          "compiles its kernels: about a minute cold, seconds from Taichi's cache) …\n")
         sys.stderr.flush()
+    # one engine capacity for every batch size (one compilation): a larger batch is
+    # streamed through it in chunks, each an independent batch, so the results do not
+    # depend on the chunking (instances never interact)
+    parts, compile_time, wall = [], 0.0, 0.0
+    for start in range(0, n, cap):
+        stop = min(start + cap, n)
+        if progress and n > cap:
+            sys.stderr.write(f"[tisolar] instances {start}–{stop - 1} of {n}\n")
+        part, ct, w = _run_chunk(params[start:stop], labels[start:stop], t_end, output_dt, arch, progress,
+                                 None if sleeve_wear is None else sleeve_wear[start:stop], t0)
+        for table in part:
+            table["instance"] += start
+        parts.append(part)
+        if start == 0:
+            compile_time, wall = ct, w
+        else:
+            wall += ct + w          # a later chunk compiles nothing: its first segment is run time
+        t0 = time.perf_counter()
+    summary, ts, wear_profiles = (pd.concat(tables, ignore_index=True) if len(tables) > 1 else tables[0]
+                                  for tables in zip(*parts))
+    from .provenance import provenance
+    meta = dict(provenance(arch=arch), t_end=t_end, output_dt=output_dt, instance_count=n)
+    return SimulationResult(summary=summary, timeseries=ts, wear_profiles=wear_profiles,
+                            wall_time=wall, compile_time=compile_time, metadata=meta)
+
+
+def _run_chunk(params, labels, t_end, output_dt, arch, progress, sleeve_wear, t0):
+    """One engine-sized batch: (summary, time series, wear profiles) with instance numbers
+    from 0, the compile time (set-up and first segment) and the wall time of the rest."""
+    from .engine import get_engine
     eng = get_engine(params, arch=arch)
     if sleeve_wear is not None:
         eng.model.load_sleeve_wear(sleeve_wear)
@@ -135,13 +174,10 @@ def simulate(params: "InstanceParams | Sequence[InstanceParams] | pd.DataFrame",
     keep = _recorded(rec, times)
     # the summary's maxima from the frames at each instance's own step boundaries; the
     # time series on the common output grid, with the envelopes of the impulsive channels
-    wear = eng.state.wear.to_numpy()[:n]
+    wear = eng.state.wear.to_numpy()[:len(params)]
     summary = _summary(eng, params, labels, rec, _table(rec, keep, OUTPUT_NAMES), t_end, available, wear)
     ts = _table(grid, keep, SERIES_NAMES)
-    from .provenance import provenance
-    meta = dict(provenance(arch=arch), t_end=t_end, output_dt=output_dt, instance_count=n)
-    return SimulationResult(summary=summary, timeseries=ts, wear_profiles=_wear_profiles(eng, wear),
-                            wall_time=wall, compile_time=compile_time, metadata=meta)
+    return (summary, ts, _wear_profiles(eng, wear)), compile_time, wall
 
 
 def _as_instances(params) -> list[InstanceParams]:

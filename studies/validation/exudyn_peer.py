@@ -40,13 +40,24 @@ def case_params(case: str, t_end: float) -> InstanceParams:
     return InstanceParams().replace({"joint.kind": "ideal", **thermal})
 
 
-def run_exudyn(p: InstanceParams, t_end: float, h: float):
+BUILDS = ("fast", "loads")
+"""How the hinge's spring and latch enter Exudyn: ``fast`` — one ObjectConnectorTorsionalSpringDamper
+between the body (MarkerBodyRigid at the hinge) and the panel's root node (MarkerNodeRigid),
+whose springTorqueUserFunction returns spring + latch torque, as Exudyn's users build it to be
+fast (issue 12); ``loads`` — three LoadCoordinate user functions on θ and the root slope with
+Exudyn's numerical load Jacobian (the first build, ~9× slower)."""
+
+
+def run_exudyn(p: InstanceParams, t_end: float, h: float, build: str = "fast"):
     import exudyn as exu
-    from exudyn.itemInterface import (LoadCoordinate, MarkerBodyPosition, MarkerNodeCoordinate,
-                                      MarkerNodePosition, NodePoint2DSlope1, NodePointGround,
+    from exudyn.itemInterface import (LoadCoordinate, MarkerBodyPosition, MarkerBodyRigid, MarkerNodeCoordinate,
+                                      MarkerNodePosition, MarkerNodeRigid, NodePoint2DSlope1, NodePointGround,
                                       NodeRigidBody2D, ObjectANCFCable2D, ObjectConnectorCoordinate,
-                                      ObjectConnectorCoordinateSpringDamper, ObjectGround,
+                                      ObjectConnectorCoordinateSpringDamper,
+                                      ObjectConnectorTorsionalSpringDamper, ObjectGround,
                                       ObjectJointRevolute2D, ObjectRigidBody2D, SensorNode)
+    if build not in BUILDS:
+        raise ValueError(f"build = {build!r}: one of {BUILDS}")
 
     SC = exu.SystemContainer()
     mbs = SC.AddSystem()
@@ -86,6 +97,20 @@ def run_exudyn(p: InstanceParams, t_end: float, h: float):
                 mbs.AddObject(ObjectConnectorCoordinateSpringDamper(markerNumbers=[m_ground[j], m_body[j]],
                                                                     stiffness=c.kp, damping=c.kd))
         lat, spr = p.latch, p.spring
+        if build == "fast":
+            # Δθ is the root slope's rotation relative to the body, so φ = π/2 + Δθ; the
+            # connector applies −UF to the panel, so UF is minus the torque on the panel
+            def connector_torque(mbs_, t, item, rotation, angular_velocity, stiffness, damping, offset):
+                phi = 0.5 * math.pi + rotation
+                torque = spr.stiffness * (spr.preload_angle - phi) if spr.enabled else 0.0
+                if lat.enabled:
+                    torque += bistop(phi, angular_velocity, lat)
+                return -torque
+
+            m_hinge = mbs.AddMarker(MarkerBodyRigid(bodyNumber=o_body, localPosition=[hx, hy, 0]))
+            m_root_rigid = mbs.AddMarker(MarkerNodeRigid(nodeNumber=nodes[0]))
+            mbs.AddObject(ObjectConnectorTorsionalSpringDamper(markerNumbers=[m_hinge, m_root_rigid],
+                                                               springTorqueUserFunction=connector_torque))
 
         def hinge_torque(mbs_, t):
             qb = mbs_.GetNodeOutput(n_body, exu.OutputVariableType.Coordinates)
@@ -113,9 +138,10 @@ def run_exudyn(p: InstanceParams, t_end: float, h: float):
             tq, sx, sy, r2 = hinge_torque(mbs_, t)
             return tq * sx / r2
 
-        mbs.AddLoad(LoadCoordinate(markerNumber=m_body[2], loadUserFunction=load_theta))
-        mbs.AddLoad(LoadCoordinate(markerNumber=m_root[2], loadUserFunction=load_sx))
-        mbs.AddLoad(LoadCoordinate(markerNumber=m_root[3], loadUserFunction=load_sy))
+        if build == "loads":
+            mbs.AddLoad(LoadCoordinate(markerNumber=m_body[2], loadUserFunction=load_theta))
+            mbs.AddLoad(LoadCoordinate(markerNumber=m_root[2], loadUserFunction=load_sx))
+            mbs.AddLoad(LoadCoordinate(markerNumber=m_root[3], loadUserFunction=load_sy))
 
     th_p = p.thermal
     kss = steady_curvature(p)
@@ -148,7 +174,7 @@ def run_exudyn(p: InstanceParams, t_end: float, h: float):
     ss.timeIntegration.newton.absoluteTolerance = 1e-6
     # the spring/latch torques are state-dependent user loads: let Exudyn differentiate them
     # (2: positions and velocities; the latch damping is stiff on the slope coordinates)
-    ss.timeIntegration.computeLoadsJacobian = 2
+    ss.timeIntegration.computeLoadsJacobian = 2 if build == "loads" and not fixed else 0
     ss.timeIntegration.verboseMode = VERBOSE
     ss.solution.file.write = False
     ss.solution.sensors.writePeriod = 0.01

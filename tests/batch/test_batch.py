@@ -75,3 +75,22 @@ def test_tip_deflection_is_relative_to_an_offset_hinge():
     d = res.instance(0)
     assert abs(d["tip_y_rel"].iloc[0]) < 1e-12
     assert d["pin_dy"].isna().all()                 # no clearance: no pin channels
+
+
+def test_batch_beyond_the_capacity_is_streamed_in_chunks_with_the_same_results():
+    # one compiled engine of capacity() slots serves every batch size: a larger batch runs
+    # as consecutive chunks, and each instance's results are those it has in any batch
+    from tisolar.engine import capacity
+    cap = capacity()
+    n = cap + 6
+    params = [preset("IJ-M", {"spring.preload_angle": 2.3 + 1e-4 * k}) for k in range(n)]
+    big = simulate(params, t_end=0.02, output_dt=0.01)
+    assert len(big.summary) == n and big.summary["instance"].tolist() == list(range(n))
+    assert sorted(big.timeseries["instance"].unique()) == list(range(n))
+    alone = simulate(params[cap - 4:], t_end=0.02, output_dt=0.01)      # across the chunk boundary
+    a = alone.summary.drop(columns="instance").reset_index(drop=True)
+    b = big.summary.iloc[cap - 4:].drop(columns="instance").reset_index(drop=True)
+    assert a.equals(b)
+    ta = alone.timeseries.drop(columns="instance").reset_index(drop=True)
+    tb = big.timeseries[big.timeseries["instance"] >= cap - 4].drop(columns="instance").reset_index(drop=True)
+    assert ta.equals(tb)

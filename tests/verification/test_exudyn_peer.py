@@ -18,3 +18,18 @@ def test_tisolar_matches_exudyn(tmp_path):
         # discretisation error (2.6e-5 m), see docs/validation.md
         assert r["max_abs_diff_tip_y"] < 1e-6, r
         assert r["max_abs_diff_body_theta"] < 1e-7, r
+
+
+@pytest.mark.skipif(importlib.util.find_spec("exudyn") is None, reason="pip install -e '.[peer]'")
+def test_both_exudyn_builds_are_the_same_model():
+    # the benchmark's fast build (spring + latch in one torsional connector) and the first
+    # build (three user loads) must be the same spacecraft, or the speed ratio means nothing
+    import numpy as np
+    sys.path.insert(0, str(Path(__file__).parents[2] / "studies" / "validation"))
+    import exudyn_peer
+    p = exudyn_peer.case_params("B", 3.0).replace({"thermal.sunrise_time": 0.2})
+    fast = exudyn_peer.run_exudyn(p, 3.0, 1e-3, "fast")
+    loads = exudyn_peer.run_exudyn(p, 3.0, 1e-3, "loads")
+    assert np.ptp(fast["deploy_angle"]) > 1e-3            # the hinge moves: the spring and latch act
+    for col, tol in (("body_theta", 1e-8), ("tip_y", 1e-7), ("deploy_angle", 1e-8)):
+        assert np.max(np.abs(fast[col] - loads[col])) < tol, col

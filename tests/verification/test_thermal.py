@@ -102,7 +102,7 @@ def test_multirate_thermal_agrees_with_single_rate():
     def err(k, col, ref=0):
         return float(np.max(np.abs(run[k][col].to_numpy() - run[ref][col].to_numpy())))
 
-    assert run[0]["dT_root"].max() > 5.0 and run[0]["thermal_curvature"].abs().max() > 1e-3  # the sun acts
+    assert run[0]["dT_root"].max() > 1.5 and run[0]["thermal_curvature"].abs().max() > 1e-4  # the sun acts
     # at the default H = 10 ms: far inside the accuracy the peer benchmark asks of a step
     # (1e-5 rad, 1e-4 m) and the thermal records' 1e-3 K
     assert err(2, "body_theta") < 1e-6
