@@ -72,7 +72,7 @@ def main(argv=None):
         for i in range(n):
             o = ig.recorder.outputs(i, st.t[i])
             vals = ig.recorder.metric_values(i, st.t[i], o)
-            ws.out[i, 0] = o[1] + vals[0]
+            ws.rhs[i, 0] = o[1] + vals[0]
 
     def timed(fn, *a, before=None):
         if before:

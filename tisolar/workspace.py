@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import taichi as ti
 
-from .dims import ENVELOPE_CHANNELS, Dims
+from .dims import Dims
 
 __all__ = ["Workspace"]
 
@@ -17,9 +17,6 @@ class Workspace:
         rhs: (N, n) right-hand side, n = ``dims.system_size``, overwritten by the solution.
         q0, v0, acc0, agen0: (N, q_count) state at the start of the step (for retries).
         lam0: (N, 3) multipliers at the start of the step.
-        out: (N, output_count) output channels of the last :meth:`record`, at each instance's own time.
-        out_grid: (N, output_count + 3) the channels interpolated onto the output time of
-            the last :meth:`record_grid`, then the envelopes of the interval it closes.
         temp0: (N, elem_count, thermal_node_count) temperatures at the start of the step.
         elem_load: (N, elem_count, 2) free thermal axial strain and curvature of each
             element at the current equilibrium time.
@@ -36,8 +33,6 @@ class Workspace:
         self.acc0 = ti.field(ti.f64, shape=(n, nq))
         self.agen0 = ti.field(ti.f64, shape=(n, nq))
         self.lam0 = ti.field(ti.f64, shape=(n, 3))
-        self.out = ti.field(ti.f64, shape=(n, dims.output_count))
-        self.out_grid = ti.field(ti.f64, shape=(n, dims.output_count + len(ENVELOPE_CHANNELS)))
         nt = dims.thermal_node_count
         self.temp0 = ti.field(ti.f64, shape=(n, dims.elem_count, nt))
         self.elem_load = ti.field(ti.f64, shape=(n, dims.elem_count, 2))

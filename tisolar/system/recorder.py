@@ -3,6 +3,7 @@
 :data:`tisolar.dims.METRIC_NAMES`) and the energy/momentum invariants."""
 import math
 
+import numpy as np
 import taichi as ti
 
 from ..dims import ENVELOPE_CHANNELS, METRIC_NAMES, OUTPUT_INDEX, OUTPUT_NAMES
@@ -145,7 +146,7 @@ class Recorder(Part):
             self.state.envelope[i, k] = ti.max(self.state.envelope[i, k], ti.abs(o[_ENV[k]]))
 
     @ti.kernel
-    def _record_grid(self, n_active: ti.i32, t_grid: ti.f64):
+    def _record_grid(self, n_active: ti.i32, t_grid: ti.f64, out: ti.types.ndarray(dtype=ti.f64, ndim=2)):
         """Channels at t_grid, linear between the two step boundaries around it (exactly the
         boundary's values when a step ends on t_grid; NaN for an instance that stopped
         before it), then the envelopes, which restart for the next interval."""
@@ -154,32 +155,35 @@ class Recorder(Part):
             t0 = self.state.t_prev[i]
             if t1 < t_grid - 1e-9 * ti.max(1.0, ti.abs(t_grid)):
                 for k in ti.static(range(_N_OUT)):
-                    self.ws.out_grid[i, k] = ti.math.nan
+                    out[i, k] = ti.math.nan
             elif t1 == t_grid or t1 <= t0:
                 for k in ti.static(range(_N_OUT)):
-                    self.ws.out_grid[i, k] = self.state.out_last[i, k]
+                    out[i, k] = self.state.out_last[i, k]
             else:
                 w = (t_grid - t0) / (t1 - t0)
                 for k in ti.static(range(_N_OUT)):
                     a = self.state.out_prev[i, k]
-                    self.ws.out_grid[i, k] = a + w * (self.state.out_last[i, k] - a)
-            self.ws.out_grid[i, 0] = t_grid
+                    out[i, k] = a + w * (self.state.out_last[i, k] - a)
+            out[i, 0] = t_grid
             for k in ti.static(range(_N_ENV)):
-                self.ws.out_grid[i, _N_OUT + k] = self.state.envelope[i, k]
+                out[i, _N_OUT + k] = self.state.envelope[i, k]
                 self.state.envelope[i, k] = 0.0
 
     def record_grid(self, n_active: int, t_grid: float):
         """(n_active, output_count + 3): the channels on the output time ``t_grid`` and the
         envelopes of the interval it closes (:data:`tisolar.dims.SERIES_NAMES`)."""
-        self._record_grid(n_active, float(t_grid))
-        return self.ws.out_grid.to_numpy()[:n_active]
+        # written straight into an array of the active rows: copying the capacity-sized
+        # field at every output time cost ~0.5 ms, more than a step of a small batch
+        out = np.empty((n_active, _N_OUT + _N_ENV))
+        self._record_grid(n_active, float(t_grid), out)
+        return out
 
     @ti.kernel
-    def _record(self, n_active: ti.i32):
+    def _record(self, n_active: ti.i32, out: ti.types.ndarray(dtype=ti.f64, ndim=2)):
         for i in range(n_active):
             o = self.outputs(i, self.state.t[i])
             for k in ti.static(range(_N_OUT)):
-                self.ws.out[i, k] = o[k]
+                out[i, k] = o[k]
 
     @ti.kernel
     def _invariants(self, n_active: ti.i32):
@@ -225,8 +229,9 @@ class Recorder(Part):
 
     def record(self, n_active: int):
         """Output channels (n_active, output_count) at each instance's current time."""
-        self._record(n_active)
-        return self.ws.out.to_numpy()[:n_active]
+        out = np.empty((n_active, _N_OUT))
+        self._record(n_active, out)
+        return out
 
     def invariants(self, n_active: int):
         """(n_active, 5): kinetic energy [J], strain energy [J], P_x, P_y [N·s], L_z [N·m·s]."""
