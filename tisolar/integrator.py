@@ -40,6 +40,7 @@ __all__ = ["GeneralizedAlpha", "MODE_STEP", "MODE_INIT"]
 _SPREAD = 512    # virtual loop indices per instance (see _advance)
 _GROW_AFTER = 8  # consecutive accepted steps before a reduced dt is doubled again
 _REUSE_CONTRACTION = 0.1   # slowest accepted contraction of a reused iteration matrix
+_SNAP = 1e-6               # relative step change of a landing on an output time (advance_instance)
 
 
 @ti.data_oriented
@@ -137,7 +138,10 @@ class GeneralizedAlpha:
         structured = self.linear.structured(i)
         can_reuse = p.integrator_jacobian_reuse == 1 and structured
         reuse = 0
-        if can_reuse and self.state.jac_h[i] == h:
+        # a step that snapped onto an output time differs from the one the factors were
+        # built for by round-off (≤ 1e-6 h): reuse them (it used to cost a factorisation
+        # at every output time)
+        if can_reuse and ti.abs(h - self.state.jac_h[i]) <= _SNAP * self.state.jac_h[i]:
             reuse = 1
         d_prev = 0.0
         max_iter = p.integrator_newton_max_iter
@@ -251,7 +255,7 @@ class GeneralizedAlpha:
             # remaining time is one step to within round-off
             h = dt
             landing = 0
-            if ti.abs(t_target - t - h) <= 1e-6 * h:
+            if ti.abs(t_target - t - h) <= _SNAP * h:
                 h = t_target - t
                 landing = 1
             thermal_ok = 1

@@ -94,3 +94,18 @@ def test_batch_beyond_the_capacity_is_streamed_in_chunks_with_the_same_results()
     ta = alone.timeseries.drop(columns="instance").reset_index(drop=True)
     tb = big.timeseries[big.timeseries["instance"] >= cap - 4].drop(columns="instance").reset_index(drop=True)
     assert ta.equals(tb)
+
+
+def test_the_output_schedule_does_not_change_the_integration():
+    # a step that lands on an output time is shortened by round-off only; its factorised
+    # iteration matrix is reused as for the unshortened step, so the Newton iterates — and
+    # the trajectory, to round-off — do not depend on the output interval (they used to
+    # differ by the Newton tolerance, amplified by the stiff latch: 4.5e-4 N·m here)
+    p = preset("IJ-T-M", {"thermal.sunrise_time": 0.0})
+    a = simulate(p, t_end=2.0, output_dt=0.01).summary
+    b = simulate(p, t_end=2.0, output_dt=0.1).summary
+    assert (a["newton_iterations"] == b["newton_iterations"]).all()
+    cols = [c for c in a.columns if c.startswith(("final_", "max_abs_")) and np.isfinite(a[c]).all()]
+    assert "max_abs_latch_torque" in cols and a["max_abs_latch_torque"].iloc[0] > 1.0
+    for c in cols:
+        assert np.isclose(a[c].iloc[0], b[c].iloc[0], rtol=1e-8, atol=1e-12), c

@@ -40,9 +40,15 @@ REFERENCE = {
     # the FEM cases now differ from it by the multirate error (tests/verification/
     # test_thermal.py bounds it), the others are unchanged bit for bit; the single-rate
     # reference is kept as the case IJ-T-M+sun+single-rate; the thermal.step column added.
-    "commit": "multirate thermal (issue 12)",
+    # Then: a step that lands on an output time (shortened by round-off) reuses the
+    # factors built for the unshortened step instead of rebuilding them, so the output
+    # schedule no longer changes the Newton iterates. The fixed-step cases change by the
+    # Newton tolerance, amplified by the stiff latch (largest: final_latch_torque 2.5e-5
+    # relative; deploy-angle deviations of Model I at round-off, 1e-14 rad); the adaptive
+    # clearance cases and the dense-solver case unchanged bit for bit.
+    "commit": "multirate thermal + landing reuse (issue 12)",
     "date": "2026-12-14",
-    "why": "thermal FEM on its own step by default; single-rate kept as a case",
+    "why": "thermal FEM on its own step by default (single-rate kept as a case); a landing step reuses its factors",
 }
 
 
