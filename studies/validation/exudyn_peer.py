@@ -8,8 +8,9 @@ Shows: trajectories of two cases overlaid and their maximum differences.
      sunrise so that the latch is hit within the run).
 Exudyn models the body with ObjectRigidBody2D, the panel with 8 ObjectANCFCable2D elements,
 the hinge with ObjectJointRevolute2D, the controller with coordinate spring-dampers and the
-spring/latch torques as state-dependent coordinate loads; its generalized-α solver runs with
-the same h and ρ∞.
+spring + latch torque in one ObjectConnectorTorsionalSpringDamper with a torque user function
+(``build="loads"``: as three state-dependent coordinate loads, the first build; both give the
+same trajectories, tested); its generalized-α solver runs with the same h and ρ∞.
 
 Command:
     pip install -e ".[peer]" && python studies/validation/exudyn_peer.py --out out/peer
