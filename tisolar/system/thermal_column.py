@@ -132,7 +132,7 @@ class ThermalColumns(Part):
         """Multirate (``thermal.step`` H > 0): advance the columns by steps of H, with the
         incidence of the structure as it is now (the last accepted mechanical state), until
         the window ends at or after t_need [s]; returns 0 if a column did not converge even
-        on H/2^4 (the window is then left where it was)."""
+        on H/2^4 (the temperatures are then left at the window's end)."""
         p = self.model.par[i]
         big_h = p.thermal_step
         ok = 1
@@ -171,9 +171,12 @@ class ThermalColumns(Part):
             self.state.thermal_window[i, 0] = t_a
             self.state.thermal_window[i, 1] = t_a + big_h
         else:
+            # back to the temperatures at t_b, as an empty window there (temp_prev was
+            # overwritten): the instance fails once no shorter structural step is left
             for e in range(self.n_elem):
                 for k in range(self.n_tn):
                     self.state.temp[i, e, k] = self.state.temp_prev[i, e, k]
+            self.close_window(i, t_a)
         return ok
 
     @ti.func
