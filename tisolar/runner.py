@@ -131,7 +131,7 @@ def simulate(params: "InstanceParams | Sequence[InstanceParams] | pd.DataFrame",
     t0 = time.perf_counter()
     if progress:
         sys.stderr.write(f"[tisolar] building and compiling the batch of {n} instances (the first batch of a mesh "
-                         "compiles its kernels: about a minute cold, seconds from Taichi's cache) …\n")
+                         "compiles its kernels: about two minutes cold, seconds from Taichi's cache) …\n")
         sys.stderr.flush()
     # one engine capacity for every batch size (one compilation): a larger batch is
     # streamed through it in chunks, each an independent batch, so the results do not
