@@ -195,19 +195,23 @@ def plot_convergence(table, path, *, labels: dict | None = None) -> Path:
 
 
 def plot_sobol(table, path, *, output_label: str) -> Path:
-    """First- and total-order Sobol indices with their bootstrap 95 % intervals, on [0, 1]."""
+    """First- and total-order Sobol indices with their bootstrap 95 % intervals, on [0, 1]
+    (only the first order where the table has no ``ST``: a given-data estimate)."""
     fig, axes = figure(1, 1, size=(6.0, 3.6))
     ax = axes[0, 0]
     x = np.arange(len(table))
-    for off, col, name in ((-0.18, "S1", "first order S_i"), (0.18, "ST", "total order S_Ti")):
+    bars = ((-0.18, "S1", "first order S_i"), (0.18, "ST", "total order S_Ti"))
+    if "ST" not in table:
+        bars = ((0.0, "S1", "first order S_i (from the sample, EASI)"),)
+    for off, col, name in bars:
         v = table[col].to_numpy()
         err = np.vstack([v - table[f"{col}_low"].to_numpy(), table[f"{col}_high"].to_numpy() - v])
         ax.bar(x + off, v, width=0.34, yerr=np.clip(err, 0, None), capsize=3, label=name)
     ax.set_xticks(x, table["input"], rotation=20, fontsize=8)
     # indices lie in [0, 1], their estimates need not (small n): show [0, 1] and whatever
     # falls outside it rather than clip it away
-    lows = np.nan_to_num(table[["S1_low", "ST_low"]].to_numpy(), nan=0.0)
-    highs = np.nan_to_num(table[["S1_high", "ST_high"]].to_numpy(), nan=1.0)
+    lows = np.nan_to_num(table[[f"{c}_low" for _, c, _ in bars]].to_numpy(), nan=0.0)
+    highs = np.nan_to_num(table[[f"{c}_high" for _, c, _ in bars]].to_numpy(), nan=1.0)
     ax.set_ylim(min(-0.05, float(lows.min()) - 0.05), max(1.05, float(highs.max()) + 0.05))
     ax.axhline(0.0, color="k", lw=0.6)
     ax.axhline(1.0, color="k", lw=0.6, ls=":")

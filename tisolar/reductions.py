@@ -52,8 +52,12 @@ def write_study_reductions(spec, res, out: Path) -> list[Path]:
         files.append(plot_distributions(s, cols, out / "mc_distributions.png", thresholds=spec.mc.get("exceed")))
         files += _convergence(s, cols, spec.mc.get("exceed"), out)
     if spec.sampled:
-        files += _rank_measures(s, spec.sampled, list(spec.mc.get("columns", [])) or list(
-            spec.sensitivity.get("outputs", [])), out)
+        outputs = list(spec.mc.get("columns", [])) or list(spec.sensitivity.get("outputs", []))
+        files += _rank_measures(s, spec.sampled, outputs, out)
+        if not spec.sensitivity:
+            # a random sample ([sample]) gives first-order indices as well; a Saltelli
+            # design's runs are not one random sample and have their own estimators
+            files += _first_order(s, spec.sampled, outputs, out)
     if spec.sensitivity:
         files += _sobol(s, spec.sensitivity, out)
     return files
@@ -80,6 +84,30 @@ def _rank_measures(s, inputs, outputs, out: Path) -> list[Path]:
         return []
     tab = pd.concat([rank_correlations(ok, inputs, o).assign(output=o) for o in outputs], ignore_index=True)
     return [write_csv(tab[["output", "input", "spearman", "prcc", "rows"]], out / "rank_correlations.csv")]
+
+
+def _first_order(s, inputs, outputs, out: Path) -> list[Path]:
+    """First-order Sobol indices of each output from the sample itself (EASI), with plots."""
+    import pandas as pd
+
+    from .plotting import plot_sobol
+    from .sensitivity import first_order_given_data
+    from .units import axis_label
+    ok = s[s["status"] == "finished"]
+    inputs = [k for k in inputs if k in ok.columns]
+    files, tabs = [], []
+    for o in outputs:
+        try:
+            tab = first_order_given_data(ok, inputs, o).assign(output=o)
+        except ValueError:
+            continue          # too few finished members (e.g. a --quick run)
+        tabs.append(tab)
+        files.append(plot_sobol(tab, out / f"first_order_{o}.png", output_label=axis_label(o)))
+    if tabs:
+        files.insert(0, write_csv(pd.concat(tabs, ignore_index=True)[["output", "input", "S1", "S1_low",
+                                                                        "S1_high", "rows"]],
+                                  out / "first_order_indices.csv"))
+    return files
 
 
 def _sobol(s, sens: dict, out: Path) -> list[Path]:

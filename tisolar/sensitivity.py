@@ -8,6 +8,16 @@ S_Ti = mean((f_A − f_ABi)²) / (2V) (Jansen 1999), V the variance of f over A 
 intervals by bootstrap over the N rows (resampled jointly, seeded). Tested on the Ishigami
 function against its closed-form indices (tests/unit/test_statistics.py).
 
+**First-order indices from given data** for any random sample (Monte Carlo, LHS; not a
+grid): S_i = Var(E[Y | X_i]) / Var(Y) by EASI (Plischke 2010, *Reliab. Eng. Syst. Saf.* 95):
+the outputs ordered by X_i in a zig-zag (odd ranks up, even ranks down) make a periodic
+signal whose first M = 6 Fourier harmonics carry the variance of E[Y | X_i]; the estimate is
+unskewed for the noise those harmonics pick up, S − λ/(1 − λ)(1 − S) with λ = 2M/n (Tissot &
+Prieur 2012, as SALib's RBD-FAST does). One sample of n runs gives every input's S_i (a
+Saltelli design needs n (d + 2) runs, and its S_i estimator is the noisy one); it cannot
+give total-order indices. Percentile-bootstrap intervals over the rows; tested on the
+Ishigami function (estimates and interval coverage).
+
 **Rank measures** for any sample (Monte Carlo, LHS, a grid): Spearman's ρ of output and each
 input, and partial rank correlation coefficients (PRCC: the correlation of the ranks'
 residuals after regressing out the other inputs' ranks).
@@ -19,7 +29,8 @@ from typing import Mapping, Sequence
 import numpy as np
 import pandas as pd
 
-__all__ = ["SaltelliDesign", "saltelli_design", "sobol_indices", "rank_correlations"]
+__all__ = ["SaltelliDesign", "saltelli_design", "sobol_indices", "first_order_given_data",
+           "rank_correlations"]
 
 
 class SaltelliDesign:
@@ -105,6 +116,50 @@ def sobol_indices(design: SaltelliDesign, y, *, level: float = 0.95, n_boot: int
                          "S1_high": np.quantile(b1, hi_q, axis=0), "ST": st,
                          "ST_low": np.quantile(bt, lo_q, axis=0), "ST_high": np.quantile(bt, hi_q, axis=0),
                          "rows": n})
+
+
+def _easi(x, y, harmonics: int) -> float:
+    """EASI first-order index of y on x (module docstring)."""
+    n = len(y)
+    ys = y[np.argsort(x, kind="stable")]
+    zigzag = np.concatenate([ys[0::2], ys[1::2][::-1]])
+    var_n = float(np.sum((y - y.mean()) ** 2)) * n     # Parseval: Σ_k |F_k|² over all k
+    if not var_n > 0:
+        return float("nan")
+    power = np.abs(np.fft.rfft(zigzag - zigzag.mean())[1:harmonics + 1]) ** 2
+    s = 2.0 * float(power.sum()) / var_n
+    lam = 2.0 * harmonics / n
+    return s - lam / (1.0 - lam) * (1.0 - s)
+
+
+def first_order_given_data(table: pd.DataFrame, inputs: Sequence[str], output: str, *,
+                           harmonics: int = 6, level: float = 0.95, n_boot: int = 500,
+                           seed: int = 0) -> pd.DataFrame:
+    """First-order Sobol indices of ``output`` from a random sample's rows by EASI (module
+    docstring), over the rows where inputs and output are finite: columns ``input, S1,
+    S1_low, S1_high, rows``."""
+    cols = list(inputs) + [output]
+    data = table[cols].apply(pd.to_numeric, errors="coerce").dropna()
+    n = len(data)
+    if n < 8 * harmonics:
+        raise ValueError(f"{n} finite rows are too few for the given-data first-order indices "
+                         f"(need >= {8 * harmonics})")
+    y = data[output].to_numpy(float)
+    x = data[list(inputs)].to_numpy(float)
+    for j, k in enumerate(inputs):
+        # tied inputs (a grid column) have no order to read E[Y | X_i] from
+        if len(np.unique(x[:, j])) < n // 2:
+            raise ValueError(f"input {k!r} has many tied values: the given-data estimator needs a "
+                             "random sample, not a grid")
+    rng = np.random.default_rng(seed)
+    boots = rng.integers(0, n, size=(n_boot, n))
+    lo_q, hi_q = 0.5 - level / 2, 0.5 + level / 2
+    rows = []
+    for j, k in enumerate(inputs):
+        b = [_easi(x[r, j], y[r], harmonics) for r in boots]
+        rows.append(dict(input=k, S1=_easi(x[:, j], y, harmonics), S1_low=float(np.nanquantile(b, lo_q)),
+                         S1_high=float(np.nanquantile(b, hi_q)), rows=n))
+    return pd.DataFrame(rows)
 
 
 def rank_correlations(table: pd.DataFrame, inputs: Sequence[str], output: str) -> pd.DataFrame:

@@ -60,7 +60,8 @@ def test_study_files_reject_unknown_keys(tmp_path):
             load_study(f)
 
 
-@pytest.mark.parametrize("name", ["wear_vs_clearance", "monte_carlo_clearance", "stability_map"])
+@pytest.mark.parametrize("name", ["wear_vs_clearance", "monte_carlo_clearance", "stability_map",
+                                  "sensitivity_clearance_first_order"])
 def test_shipped_studies_load(name):
     full = load_study(ROOT / "studies" / f"{name}.toml")
     quick = load_study(ROOT / "studies" / f"{name}.toml", quick=True)

@@ -8,7 +8,7 @@ import pandas as pd
 import pytest
 
 from tisolar.sampling import Uniform
-from tisolar.sensitivity import rank_correlations, saltelli_design, sobol_indices
+from tisolar.sensitivity import first_order_given_data, rank_correlations, saltelli_design, sobol_indices
 from tisolar.statistics import (convergence_counts, convergence_table, mean_interval, quantile_interval,
                                 wilson_interval)
 
@@ -40,6 +40,44 @@ def test_sobol_indices_of_the_ishigami_function():
         assert res["ST_low"][k] - 0.005 <= st[k] <= res["ST_high"][k] + 0.005
     assert (res["S1_high"] - res["S1_low"] < 0.1).all()
     assert len(t) == 2 ** 13 * 5 and set(t["_block"]) == {"A", "B", "AB:x1", "AB:x2", "AB:x3"}
+
+
+def _ishigami_sample(n, seed):
+    from scipy.stats import qmc
+    u = qmc.LatinHypercube(d=3, seed=seed).random(n) * 2 * math.pi - math.pi
+    t = pd.DataFrame(u, columns=["x1", "x2", "x3"])
+    t["y"] = ishigami(t["x1"], t["x2"], t["x3"])
+    return t
+
+
+def test_first_order_indices_from_given_data_on_the_ishigami_function():
+    s1, _ = ishigami_indices()
+    for seed in range(3):
+        res = first_order_given_data(_ishigami_sample(4096, seed), ["x1", "x2", "x3"], "y", n_boot=200,
+                                     seed=seed)
+        assert np.allclose(res["S1"], s1, atol=0.015), res
+        assert ((res["S1_low"] <= s1) & (s1 <= res["S1_high"])).all(), res
+        assert (res["S1_high"] - res["S1_low"] < 0.06).all()
+    # coverage of the 95 % intervals at a study's size (n = 512): 30 intervals, ~28 expected
+    hits = 0
+    for seed in range(10):
+        res = first_order_given_data(_ishigami_sample(512, 100 + seed), ["x1", "x2", "x3"], "y", n_boot=200,
+                                     seed=seed)
+        hits += int(((res["S1_low"] <= s1) & (s1 <= res["S1_high"])).sum())
+    assert hits >= 25
+    # an input without effect, and NaN rows dropped
+    t = _ishigami_sample(1024, 7)
+    t.loc[[5, 9], "y"] = np.nan
+    res = first_order_given_data(t, ["x3"], "y", n_boot=100).iloc[0]
+    assert res["rows"] == 1022 and abs(res["S1"]) < 0.03
+
+
+def test_first_order_indices_refuse_a_grid_and_a_tiny_sample():
+    t = pd.DataFrame({"a": np.repeat([1.0, 2.0, 3.0, 4.0], 64), "y": np.arange(256.0)})
+    with pytest.raises(ValueError, match="grid"):
+        first_order_given_data(t, ["a"], "y")
+    with pytest.raises(ValueError, match="too few"):
+        first_order_given_data(t.head(20).assign(a=np.arange(20.0)), ["a"], "y")
 
 
 def test_sobol_indices_drop_failed_rows():
@@ -132,3 +170,20 @@ def test_scipy_distributions_by_name():
                         ({"dist": "norm", "scale": -1.0}, "no finite quantiles")]:
         with pytest.raises(ValueError, match=match):
             distribution_from_dict("x", spec)
+
+
+def test_a_sampled_study_reports_first_order_indices(tmp_path):
+    from types import SimpleNamespace
+
+    from tisolar.reductions import write_study_reductions
+    rng = np.random.default_rng(3)
+    s = pd.DataFrame({"a": rng.random(256), "b": rng.random(256), "status": "finished"})
+    s["y"] = 3 * s["a"] ** 2 + 0.1 * s["b"]
+    s["instance"] = np.arange(len(s))
+    spec = SimpleNamespace(maps={}, mc={"columns": ["y"]}, sampled=["a", "b"], sensitivity={},
+                           study=SimpleNamespace(attitude_threshold=1e-3, settle_by=None, t_end=1.0))
+    files = write_study_reductions(spec, SimpleNamespace(summary=s, metadata={}), tmp_path)
+    tab = pd.read_csv(tmp_path / "first_order_indices.csv").set_index("input")
+    assert tmp_path / "first_order_y.png" in files
+    # y's variance is ~99.6 % a's (a linear-quadratic main effect), b's ~0.4 %
+    assert tab.loc["a", "S1_low"] > 0.9 and tab.loc["b", "S1_high"] < 0.1
