@@ -18,7 +18,7 @@ from .params import preset
 from .files import write_csv, write_text
 from .runner import simulate
 
-__all__ = ["MODELS", "SIX", "run_paper", "claims_table", "FIGURES"]
+__all__ = ["MODELS", "SIX", "run_paper", "claims_table", "claim_ratios", "CLAIM_RATIOS", "FIGURES"]
 
 MODELS = ["I", "II", "III", "IJ-T", "IJ-M", "IJ-T-M", "CJ-T", "CJ-M", "CJ-T-M"]
 SIX = ["IJ-T", "CJ-T", "IJ-M", "CJ-M", "IJ-T-M", "CJ-T-M"]   # the paper's panels a–f
@@ -161,10 +161,48 @@ def _late_wear(res, model, t0):
     return float(w[-1] - np.interp(t0, d["t"].to_numpy(), w))
 
 
+CLAIM_RATIOS = {
+    # name: (what it is, the paper's value, the band a value agrees with it in)
+    "peak_force_CJM_over_CJT": ("CJ-M / CJ-T peak contact force", "~10", (10 ** 0.5, 10 ** 1.5)),
+    "late_force_CJTM_over_CJM": ("CJ-T-M / CJ-M contact force after 60 s", "~10", (10 ** 0.5, 10 ** 1.5)),
+    "wear_CJTM_over_CJM": ("CJ-T-M / CJ-M wear depth, whole run", "~100", (10 ** 1.5, 10 ** 2.5)),
+    "late_wear_CJTM_over_CJM": ("CJ-T-M / CJ-M wear added after 60 s", "~100", (10 ** 1.5, 10 ** 2.5)),
+    "superposition_IJ": ("ideal joint: max|θ(T-M)| / (max|θ(T)| + max|θ(M)|)", "≈ 1", (0.7, 1.3)),
+    "superposition_CJ_over_IJ": ("superposition ratio, clearance over ideal joint", "≫ 1", (1.5, math.inf)),
+    "late_theta_CJT_over_IJT": ("CJ-T / IJ-T attitude jitter after 60 s", "< 1", (0.0, 1.0)),
+    "late_theta_CJTM_over_IJTM": ("CJ-T-M / IJ-T-M attitude jitter after 60 s", "> 1", (1.0, math.inf)),
+}
+"""The clearance claims as numbers (:func:`claim_ratios`); the bands are the verdict rules of
+:func:`claims_table` ("about an order of magnitude": log10 of the ratio rounds to 1)."""
+
+
+def claim_ratios(res, t_end: float) -> dict:
+    """The ratios of :data:`CLAIM_RATIOS` for a result of the nine models in :data:`MODELS`
+    order (the after-60 s ratios only when ``t_end`` ≥ 60 s)."""
+    s = res.summary.set_index("model")
+    late = t_end >= 60.0
+    r = {"peak_force_CJM_over_CJT": s.loc["CJ-M", "max_abs_contact_force"] / s.loc["CJ-T", "max_abs_contact_force"],
+         "wear_CJTM_over_CJM": s.loc["CJ-T-M", "max_wear_depth"] / s.loc["CJ-M", "max_wear_depth"]}
+    col = "max_abs_late_body_theta" if late else "max_abs_body_theta"
+    for joint in ("IJ", "CJ"):
+        r[f"superposition_{joint}"] = s.loc[f"{joint}-T-M", col] / (s.loc[f"{joint}-T", col] + s.loc[f"{joint}-M", col])
+    r["superposition_CJ_over_IJ"] = r["superposition_CJ"] / r["superposition_IJ"]
+    if late:
+        r["late_force_CJTM_over_CJM"] = (s.loc["CJ-T-M", "max_abs_late_contact_force"]
+                                         / s.loc["CJ-M", "max_abs_late_contact_force"])
+        a, b = _late_wear(res, "CJ-T-M", 60.0), _late_wear(res, "CJ-M", 60.0)
+        r["late_wear_CJTM_over_CJM"] = a / b if b > 0 else float("inf")
+        for m in ("T", "T-M"):
+            r[f"late_theta_CJ{m.replace('-', '')}_over_IJ{m.replace('-', '')}"] = (
+                s.loc[f"CJ-{m}", "max_abs_late_body_theta"] / s.loc[f"IJ-{m}", "max_abs_late_body_theta"])
+    return {k: float(v) for k, v in r.items()}
+
+
 def claims_table(res, t_end: float) -> pd.DataFrame:
     """One row per claim of the paper (Sect. 2.4, 7.1–7.4, 8), with our value and a verdict."""
     s = res.summary.set_index("model")
     late = t_end >= 60.0
+    ratio = claim_ratios(res, t_end)
     rows = []
     d = _series(res, "IJ-T")
     t, dT = d["t"].to_numpy(), d["dT_root"].to_numpy()
@@ -201,18 +239,18 @@ def claims_table(res, t_end: float) -> pd.DataFrame:
         rows.append(_row(f"Motion-induced attitude oscillation ~10× the thermal one, ideal joint ({lab}, Sect. 7.2)",
                          "about an order of magnitude", f"max|IJ-M| / max|IJ-T| = {r:.1f}",
                          _orders(r, 1), "max over every step; 'an order of magnitude' = log10(ratio) rounds to 1"))
-    r = s.loc["CJ-M", "max_abs_contact_force"] / s.loc["CJ-T", "max_abs_contact_force"]
+    r = ratio["peak_force_CJM_over_CJT"]
     rows.append(_row("CJ-M max contact force ~10× CJ-T's (Sect. 7.4, Fig. 19)", "about an order of magnitude",
                      f"{s.loc['CJ-M', 'max_abs_contact_force']:.1f} N / {s.loc['CJ-T', 'max_abs_contact_force']:.1f} N "
                      f"= {r:.1f}", _orders(r, 1),
                      "peak over every step; single peaks scatter ±10 % with the step sequence (docs/clearance.md)"))
     if late:
-        r = s.loc["CJ-T-M", "max_abs_late_contact_force"] / s.loc["CJ-M", "max_abs_late_contact_force"]
+        r = ratio["late_force_CJTM_over_CJM"]
         rows.append(_row("After the adjustment, CJ-T-M contact force ~10× CJ-M's (Sect. 7.4, 8)", "about ten times",
                          f"max after 60 s: {s.loc['CJ-T-M', 'max_abs_late_contact_force']:.2f} N / "
                          f"{s.loc['CJ-M', 'max_abs_late_contact_force']:.2f} N = {r:.1f}",
                          _orders(r, 1), "per-step maxima over t ≥ 60 s; see docs/paper-reproduction.md"))
-    r = s.loc["CJ-T-M", "max_wear_depth"] / s.loc["CJ-M", "max_wear_depth"]
+    r = ratio["wear_CJTM_over_CJM"]
     rows.append(_row("CJ-T-M wear depth ~100× CJ-M's (Sect. 7.4, Fig. 20), whole run", "about two orders of magnitude",
                      f"{s.loc['CJ-T-M', 'max_wear_depth']:.3e} m / {s.loc['CJ-M', 'max_wear_depth']:.3e} m = {r:.2f}",
                      _orders(r, 2),
@@ -220,18 +258,13 @@ def claims_table(res, t_end: float) -> pd.DataFrame:
                      "the ratio does not depend on K_W/H"))
     if late:
         a, b = _late_wear(res, "CJ-T-M", 60.0), _late_wear(res, "CJ-M", 60.0)
-        r = a / b if b > 0 else float("inf")
+        r = ratio["late_wear_CJTM_over_CJM"]
         rows.append(_row("CJ-T-M wear ~100× CJ-M's 'for a period after attitude adjustment' (abstract, Sect. 8)",
                          "about two orders of magnitude", f"wear added after 60 s: {a:.3e} m / {b:.3e} m = {r:.2f}",
                          _orders(r, 2), "growth of the deepest bin after 60 s (output-rate series)"))
-    col = "max_abs_late_body_theta" if late else "max_abs_body_theta"
-    ratios = {}
+    ratios = {joint: ratio[f"superposition_{joint}"] for joint in ("IJ", "CJ")}
     for joint in ("IJ", "CJ"):
-        a = s.loc[f"{joint}-T-M", col]
-        b = s.loc[f"{joint}-T", col] + s.loc[f"{joint}-M", col]
-        ratios[joint] = a / b
-    for joint in ("IJ", "CJ"):
-        ok = (0.7 <= ratios[joint] <= 1.3) if joint == "IJ" else (ratios["CJ"] > 1.5 * ratios["IJ"])
+        ok = (0.7 <= ratios[joint] <= 1.3) if joint == "IJ" else ratio["superposition_CJ_over_IJ"] > 1.5
         rows.append(_row(f"Superposition of thermal and motion effects, {'ideal' if joint == 'IJ' else 'clearance'} joint "
                          f"(Sect. 7.2, 8): max|θ(T-M)| / (max|θ(T)| + max|θ(M)|){' after 60 s' if late else ''}",
                          "≈ 1 (ideal); far above it (clearance)", f"{ratios[joint]:.2f}",
