@@ -264,11 +264,14 @@ _count, _natural = _integer(1), _integer(0)
 def _common(p, *, out: str, arch: str | None = "cpu", force: bool = True, limits: bool = True) -> None:
     """The options every writing command shares; ``arch=None``: no --arch, ``"study"``: the
     study file's arch by default."""
-    from .backend import ARCHES
+    from .backend import ARCHES, COMPILE_MODES
     p.add_argument("--out", default=out, help="output folder")
     if arch is not None:
         p.add_argument("--arch", default=None if arch == "study" else arch, choices=ARCHES,
                        help="Taichi arch" + (" (default: the study's arch, else cpu)" if arch == "study" else ""))
+        p.add_argument("--compile", default=None, choices=COMPILE_MODES,
+                       help="kernel compilation: fast (short cold compile, slower steps), optimized, or auto "
+                            "(optimized from 20,000 instance-seconds; default: TISOLAR_COMPILE, else auto)")
     if force:
         p.add_argument("--force", action="store_true",
                        help="write into a folder tisolar did not make or that holds another kind of job")
@@ -356,6 +359,8 @@ def main(argv=None) -> int:
     if getattr(args, "quiet", False):
         # Taichi prints its banner on stdout when it is first imported
         os.environ["ENABLE_TAICHI_HEADER_PRINT"] = "0"
+    if getattr(args, "compile", None):
+        os.environ["TISOLAR_COMPILE"] = args.compile      # the process and the workers it starts
     from .study import StudyError
     from .studyfile import StudyFileError
     try:

@@ -48,11 +48,13 @@ class Engine:
 _ENGINES: dict[Dims, Engine] = {}
 
 
-def get_engine(params: list[InstanceParams], *, arch: str = "cpu") -> Engine:
+def get_engine(params: list[InstanceParams], *, arch: str = "cpu", work: float = 0.0) -> Engine:
     """The engine for this batch's mesh (allocated and compiled on first use), loaded with
     ``params``: every engine has :func:`capacity` slots, so a process compiles its kernels
     once per mesh size, whatever the batch sizes; Taichi's offline cache then serves later
     processes. A batch larger than the capacity is refused (``simulate`` chunks it).
+    ``work`` [instance-seconds] picks the compile mode of a process's first engine
+    (:func:`tisolar.backend.compile_mode`).
     """
     from . import backend
     from .integrator import GeneralizedAlpha
@@ -60,7 +62,7 @@ def get_engine(params: list[InstanceParams], *, arch: str = "cpu") -> Engine:
     from .state import State
     from .statics import Statics
     from .workspace import Workspace
-    backend.init(arch)
+    backend.init(arch, work=work)
     check_batch(params)
     cap = capacity()
     if len(params) > cap:

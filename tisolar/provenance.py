@@ -41,5 +41,6 @@ def _static() -> dict:
 
 def provenance(*, arch: str | None = None) -> dict:
     """The provenance of a result made now in this process."""
+    from .backend import current_compile
     return dict(_static(), created=_dt.datetime.now().astimezone().isoformat(timespec="seconds"),
-                command=" ".join(sys.argv), arch=arch)
+                command=" ".join(sys.argv), arch=arch, compile=current_compile())

@@ -130,8 +130,11 @@ def simulate(params: "InstanceParams | Sequence[InstanceParams] | pd.DataFrame",
               what=f"a batch of {n} instances to t = {t_end:g} s")
     t0 = time.perf_counter()
     if progress:
+        from .backend import compile_mode, current_compile
+        mode = current_compile() or compile_mode(work=n * t_end)
+        cold = "about two minutes" if mode == "fast" else "about ten minutes on 2 cores"
         sys.stderr.write(f"[tisolar] building and compiling the batch of {n} instances (the first batch of a mesh "
-                         "compiles its kernels: about two minutes cold, seconds from Taichi's cache) …\n")
+                         f"compiles its kernels, {mode}: {cold} cold, seconds from Taichi's cache) …\n")
         sys.stderr.flush()
     # one engine capacity for every batch size (one compilation): a larger batch is
     # streamed through it in chunks, each an independent batch, so the results do not
@@ -142,7 +145,7 @@ def simulate(params: "InstanceParams | Sequence[InstanceParams] | pd.DataFrame",
         if progress and n > cap:
             sys.stderr.write(f"[tisolar] instances {start}–{stop - 1} of {n}\n")
         part, ct, w = _run_chunk(params[start:stop], labels[start:stop], t_end, output_dt, arch, progress,
-                                 None if sleeve_wear is None else sleeve_wear[start:stop], t0)
+                                 None if sleeve_wear is None else sleeve_wear[start:stop], t0, n * t_end)
         for table in part:
             table["instance"] += start
         parts.append(part)
@@ -159,11 +162,12 @@ def simulate(params: "InstanceParams | Sequence[InstanceParams] | pd.DataFrame",
                             wall_time=wall, compile_time=compile_time, metadata=meta)
 
 
-def _run_chunk(params, labels, t_end, output_dt, arch, progress, sleeve_wear, t0):
+def _run_chunk(params, labels, t_end, output_dt, arch, progress, sleeve_wear, t0, work):
     """One engine-sized batch: (summary, time series, wear profiles) with instance numbers
-    from 0, the compile time (set-up and first segment) and the wall time of the rest."""
+    from 0, the compile time (set-up and first segment) and the wall time of the rest.
+    ``work``: the whole batch's instance-seconds (the compile mode of a first engine)."""
     from .engine import get_engine
-    eng = get_engine(params, arch=arch)
+    eng = get_engine(params, arch=arch, work=work)
     if sleeve_wear is not None:
         eng.model.load_sleeve_wear(sleeve_wear)
     times = output_times(t_end, output_dt)
