@@ -70,12 +70,37 @@ def init(arch: str = "cpu", *, debug: bool = False, cpu_threads: int | None = No
             raise ValueError(f"cpu_threads = {cpu_threads!r} must be >= 1")
         extra["cpu_max_num_threads"] = int(cpu_threads)
     mode = compile_mode(compile, work=work)
+    _plain_source_excerpts()
     if mode == "fast":
         extra["advanced_optimization"] = False
     ti.init(arch=archs[arch], default_fp=ti.f64, default_ip=ti.i32, fast_math=False,
             debug=debug, log_level=ti.WARN, **extra)
     _ARCH = arch
     _COMPILE = mode
+
+
+def _plain_source_excerpts() -> None:
+    """Taichi's front end formats a source excerpt with a caret line for *every* AST node it
+    transforms (kept in case an error is raised there), wrapping each line with
+    ``textwrap.TextWrapper``: 18 % of a warm start (docs/performance.md). The excerpts stay
+    the same, unwrapped; only for the pinned Taichi whose module layout this was measured on."""
+    import taichi as ti
+    if ti.__version__ != (1, 7, 4):
+        return
+    from textwrap import TextWrapper
+
+    from taichi.lang.ast import ast_transformer_utils as utils
+
+    class _Unwrapped:
+        def __init__(self, *args, **kwargs):
+            pass
+
+        def wrap(self, text):
+            text = text.rstrip()
+            return [text] if text.strip() else []
+
+    if utils.TextWrapper is TextWrapper:
+        utils.TextWrapper = _Unwrapped
 
 
 def current_arch() -> str | None:

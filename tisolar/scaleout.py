@@ -50,7 +50,7 @@ def dask_shard_task(study, params, index: int, first: int, arch: str, cpu_thread
     """What a Dask worker runs for one shard (a module-level function, so it pickles by name)."""
     from . import backend
     with _PROCESS_LOCK:
-        backend.init(arch, cpu_threads=cpu_threads)
+        backend.init(arch, cpu_threads=cpu_threads, work=len(params) * study.t_end)
         return run_shard(study, params, index, first, arch, progress=False,
                          worker=f"{socket.gethostname()}:{os.getpid()}")
 
