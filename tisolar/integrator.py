@@ -116,7 +116,7 @@ class GeneralizedAlpha:
         reason = FailReason.NEWTON_DIVERGED
         it = 0
         th_ok = thermal_ok
-        if p.thermal_load == ThermalMode.FEM and p.thermal_step == 0.0:
+        if self.single_rate_fem(i):
             th_ok = self.thermal.advance(i, t0, h)
         self.thermal.element_loads(i, t1)
         for j in range(self.nq):

@@ -80,11 +80,12 @@ class Recorder(Part):
         nt = self.n_tn
         t_up_m = 0.0
         t_low_m = 0.0
+        w, is_open = self.thermal.window_weight(i, t)
         for e in range(self.n_elem):
-            t_up_m += self.thermal.node_temperature(i, e, nt - 1, t) / self.n_elem
-            t_low_m += self.thermal.node_temperature(i, e, 0, t) / self.n_elem
-        t_up_r = self.thermal.node_temperature(i, 0, nt - 1, t)
-        t_low_r = self.thermal.node_temperature(i, 0, 0, t)
+            t_up_m += self.thermal.node_temperature(i, e, nt - 1, w, is_open) / self.n_elem
+            t_low_m += self.thermal.node_temperature(i, e, 0, w, is_open) / self.n_elem
+        t_up_r = self.thermal.node_temperature(i, 0, nt - 1, w, is_open)
+        t_low_r = self.thermal.node_temperature(i, 0, 0, w, is_open)
         o[_O["T_up_root"]] = t_up_r
         o[_O["T_low_root"]] = t_low_r
         o[_O["dT_root"]] = t_up_r - t_low_r

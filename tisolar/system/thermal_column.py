@@ -106,10 +106,9 @@ class ThermalColumns(Part):
             self.ws.elem_load[i, e, 1] = kap_t
 
     @ti.func
-    def node_temperature(self, i, e, k, t):
-        """Temperature of node k of column e at time t [K] (interpolated inside an open
-        multirate window, as the loads are)."""
-        w, is_open = self.window_weight(i, t)
+    def node_temperature(self, i, e, k, w, is_open):
+        """Temperature of node k of column e [K] at the time whose :meth:`window_weight` is
+        (w, is_open): interpolated inside an open multirate window, as the loads are."""
         out = self.state.temp[i, e, k]
         if is_open == 1:
             out = (1.0 - w) * self.state.temp_prev[i, e, k] + w * self.state.temp[i, e, k]
