@@ -361,6 +361,12 @@ def main(argv=None) -> int:
         os.environ["ENABLE_TAICHI_HEADER_PRINT"] = "0"
     if getattr(args, "compile", None):
         os.environ["TISOLAR_COMPILE"] = args.compile      # the process and the workers it starts
+    from .backend import compile_mode
+    try:
+        compile_mode()                                    # a bad TISOLAR_COMPILE, before any work
+    except ValueError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
     from .study import StudyError
     from .studyfile import StudyFileError
     try:

@@ -37,3 +37,12 @@ def test_compile_errors_keep_their_source_excerpt():
     line = next(ln for ln in msg.splitlines() if "return x + undefined_name_here" in ln)
     caret = msg.splitlines()[msg.splitlines().index(line) + 1]
     assert set(caret.strip()) == {"^"} and caret.index("^") == line.index("undefined_name_here")
+
+
+def test_a_bad_compile_mode_in_the_environment_is_one_error_line(monkeypatch, capsys, tmp_path):
+    from tisolar.cli import main
+    monkeypatch.setenv("TISOLAR_COMPILE", "quick")
+    assert main(["run", "--model", "III", "--t-end", "0.1", "--out", str(tmp_path / "r")]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("error:") and "TISOLAR_COMPILE" in err and "Traceback" not in err
+    assert not (tmp_path / "r").exists()
