@@ -132,7 +132,7 @@ def simulate(params: "InstanceParams | Sequence[InstanceParams] | pd.DataFrame",
     if progress:
         from .backend import compile_mode, current_compile
         mode = current_compile() or compile_mode(work=n * t_end)
-        cold = "about two minutes" if mode == "fast" else "about ten minutes on 2 cores"
+        cold = "1–4 minutes" if mode == "fast" else "2–10 minutes"
         sys.stderr.write(f"[tisolar] building and compiling the batch of {n} instances (the first batch of a mesh "
                          f"compiles its kernels, {mode}: {cold} cold, seconds from Taichi's cache) …\n")
         sys.stderr.flush()
