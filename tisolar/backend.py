@@ -12,8 +12,8 @@ ARCHES = ("cpu", "cuda", "vulkan", "gpu")
 COMPILE_MODES = ("auto", "fast", "optimized")
 """How the kernels are compiled (docs/performance.md, "Compile modes"): ``optimized`` runs
 Taichi's advanced IR optimisation (its control-flow-graph passes are quadratic in the size
-of the stepping kernel: minutes cold), ``fast`` skips it (about 5× shorter cold compile,
-slower steps); both give the same numbers (no pass changes floating-point semantics;
+of the stepping kernel: minutes cold), ``fast`` skips it (6× shorter cold compile,
+clearance-joint steps 15 % slower); both give the same numbers (no pass changes floating-point semantics;
 tested bit for bit against the golden tables). ``auto``: ``optimized`` for a first batch of
 at least :data:`AUTO_OPTIMIZED_WORK` instance-seconds, else ``fast``."""
 
