@@ -192,9 +192,9 @@ def claim_ratios(res, t_end: float) -> dict:
                                          / s.loc["CJ-M", "max_abs_late_contact_force"])
         a, b = _late_wear(res, "CJ-T-M", 60.0), _late_wear(res, "CJ-M", 60.0)
         r["late_wear_CJTM_over_CJM"] = a / b if b > 0 else float("inf")
-        for m in ("T", "T-M"):
-            r[f"late_theta_CJ{m.replace('-', '')}_over_IJ{m.replace('-', '')}"] = (
-                s.loc[f"CJ-{m}", "max_abs_late_body_theta"] / s.loc[f"IJ-{m}", "max_abs_late_body_theta"])
+        late_theta = s["max_abs_late_body_theta"]
+        r["late_theta_CJT_over_IJT"] = late_theta["CJ-T"] / late_theta["IJ-T"]
+        r["late_theta_CJTM_over_IJTM"] = late_theta["CJ-T-M"] / late_theta["IJ-T-M"]
     return {k: float(v) for k, v in r.items()}
 
 
@@ -262,12 +262,12 @@ def claims_table(res, t_end: float) -> pd.DataFrame:
         rows.append(_row("CJ-T-M wear ~100× CJ-M's 'for a period after attitude adjustment' (abstract, Sect. 8)",
                          "about two orders of magnitude", f"wear added after 60 s: {a:.3e} m / {b:.3e} m = {r:.2f}",
                          _orders(r, 2), "growth of the deepest bin after 60 s (output-rate series)"))
-    ratios = {joint: ratio[f"superposition_{joint}"] for joint in ("IJ", "CJ")}
     for joint in ("IJ", "CJ"):
-        ok = (0.7 <= ratios[joint] <= 1.3) if joint == "IJ" else ratio["superposition_CJ_over_IJ"] > 1.5
+        sup = ratio[f"superposition_{joint}"]
+        ok = (0.7 <= sup <= 1.3) if joint == "IJ" else ratio["superposition_CJ_over_IJ"] > 1.5
         rows.append(_row(f"Superposition of thermal and motion effects, {'ideal' if joint == 'IJ' else 'clearance'} joint "
                          f"(Sect. 7.2, 8): max|θ(T-M)| / (max|θ(T)| + max|θ(M)|){' after 60 s' if late else ''}",
-                         "≈ 1 (ideal); far above it (clearance)", f"{ratios[joint]:.2f}",
+                         "≈ 1 (ideal); far above it (clearance)", f"{sup:.2f}",
                          "agrees" if ok else "differs",
                          "1 = the amplitudes add; ideal agrees within ±30 %, clearance if ≥ 1.5× the ideal ratio"))
     if late:
