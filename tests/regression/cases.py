@@ -46,9 +46,14 @@ REFERENCE = {
     # Newton tolerance, amplified by the stiff latch (largest: final_latch_torque 2.5e-5
     # relative; deploy-angle deviations of Model I at round-off, 1e-14 rad); the adaptive
     # clearance cases and the dense-solver case unchanged bit for bit.
-    "commit": "multirate thermal + landing reuse (issue 12)",
-    "date": "2026-12-14",
-    "why": "thermal FEM on its own step by default (single-rate kept as a case); a landing step reuses its factors",
+    # 2026-12-16: the clearance contact's tangent of an unworn sleeve by the chain rule
+    # (kernels/contact.py add_contact_tangent) instead of central differences (issue 12).
+    # The residual is unchanged; the iteration matrix of the clearance cases changes by the
+    # differences' error (≤ 7e-7 of the block), so their Newton iterates and, through the
+    # rattling, their trajectories differ; every other case unchanged bit for bit.
+    "commit": "analytic contact tangent (issue 12)",
+    "date": "2026-12-16",
+    "why": "the unworn clearance contact's tangent by the chain rule instead of central differences",
 }
 
 

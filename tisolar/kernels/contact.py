@@ -13,7 +13,7 @@ import taichi as ti
 from .worn import NO_START, worn_gap
 
 __all__ = ["ln_normal_force", "friction_factor", "relative_motion", "contact_frame",
-           "contact_force_local"]
+           "contact_force_local", "add_contact_tangent"]
 
 
 @ti.func
@@ -124,3 +124,99 @@ def contact_force_local(x: ti.template(), hx: ti.f64, hy: ti.f64, rp: ti.f64, de
     dri_dth = ti.Vector([-(s * hx + c * hy), c * hx - s * hy])
     q[2] = -f.dot(dri_dth) - arm * ft - fn * w1
     return q, fn, ft
+
+
+@ti.func
+def add_contact_tangent(mat: ti.template(), i: ti.i32, x: ti.template(), xd: ti.template(), hx: ti.f64,
+                        hy: ti.f64, rs: ti.f64, rp: ti.f64, clearance: ti.f64, k: ti.f64, n_exp: ti.f64,
+                        ce: ti.f64, in_contact: ti.i32, delta_dot0: ti.f64, min_impact_velocity: ti.f64,
+                        cf: ti.f64, v0: ti.f64, v1: ti.f64, ck: ti.f64, cc: ti.f64):
+    """mat[i, a, b] += −ck ∂q_a/∂x_b − cc ∂q_a/∂ẋ_b for the contact forces q of an unworn
+    sleeve (:func:`contact_frame` then :func:`contact_force_local`), by the chain rule.
+
+    Forward mode, one input direction at a time (x_0…x_6, then ẋ_0…ẋ_6): the shared values
+    (trigonometry, the frame, F_N, F_T) are computed once, each direction costs a few dozen
+    multiplications, and the code stays one copy in the kernel. While no contact is recorded
+    (``in_contact`` = 0) δ̇⁻ = max(δ̇, v_min) moves with δ̇, as in :meth:`Joint.contact_force`.
+    Derivatives are those of the active branch of each piecewise law (the kinks of eq 58
+    and of the onset are measure-zero sets).
+    """
+    c = ti.cos(x[2])
+    s = ti.sin(x[2])
+    g = ti.Vector([-(s * hx + c * hy), c * hx - s * hy])    # ∂r_i/∂θ
+    g_th = ti.Vector([-g[1], g[0]])                           # ∂²r_i/∂θ²
+    d, dd, omega_p = relative_motion(x, xd, hx, hy)
+    s2 = x[5] * x[5] + x[6] * x[6]
+    dist = d.norm()
+    n = d / ti.max(dist, 1e-300)
+    t = ti.Vector([-n[1], n[0]])
+    delta = dist - clearance
+    delta_dot = dd.dot(n)
+    dd_t = dd.dot(t)
+    vt = dd_t + omega_p * rp - xd[2] * rs
+    v_imp = delta_dot0
+    imp_moves = 0
+    if in_contact == 0:
+        v_imp = ti.max(delta_dot, min_impact_velocity)
+        if delta_dot > min_impact_velocity:
+            imp_moves = 1
+    damp = 0.75 * (1.0 - ce * ce)
+    fn = 0.0
+    fn_delta = 0.0        # ∂F_N/∂δ, ∂F_N/∂δ̇, ∂F_N/∂δ̇⁻
+    fn_rate = 0.0
+    fn_imp = 0.0
+    if delta > 0.0:
+        pw = delta ** n_exp
+        fac = 1.0 + damp * delta_dot / v_imp
+        if k * pw * fac > 0.0:
+            fn = k * pw * fac
+            fn_delta = k * n_exp * delta ** (n_exp - 1.0) * fac
+            fn_rate = k * pw * damp / v_imp
+            fn_imp = -k * pw * damp * delta_dot / (v_imp * v_imp)
+    sg = ti.math.sign(vt)
+    va = ti.abs(vt)
+    cd = 1.0
+    cd_slope = 0.0        # ∂c_d/∂|v_t|
+    if va <= v0:
+        cd = 0.0
+    elif va < v1:
+        cd = (va - v0) / (v1 - v0)
+        cd_slope = 1.0 / (v1 - v0)
+    ft = -cf * cd * fn * sg
+    f = -fn * n + ft * t
+    for b in range(14):
+        # the seed: unit perturbation of x_b (b < 7) or of ẋ_(b−7)
+        ex = ti.Vector.zero(ti.f64, 7)
+        ev = ti.Vector.zero(ti.f64, 7)
+        if b < 7:
+            ex[b] = 1.0
+        else:
+            ev[b - 7] = 1.0
+        d_d = ti.Vector([ex[3] - ex[0], ex[4] - ex[1]]) - ex[2] * g
+        d_dd = ti.Vector([ev[3] - ev[0], ev[4] - ev[1]]) - ev[2] * g - ex[2] * xd[2] * g_th
+        d_om = (ex[5] * (xd[6] - 2.0 * x[5] * omega_p) - ex[6] * (xd[5] + 2.0 * x[6] * omega_p)
+                + ev[6] * x[5] - ev[5] * x[6]) / s2
+        turn = t.dot(d_d) / ti.max(dist, 1e-300)    # rotation of the frame: ∂n = t·turn, ∂t = −n·turn
+        d_n = t * turn
+        d_t = -n * turn
+        d_delta = n.dot(d_d)
+        d_rate = n.dot(d_dd) + dd_t * turn
+        d_vt = t.dot(d_dd) - delta_dot * turn + rp * d_om - rs * ev[2]
+        d_imp = d_rate * imp_moves
+        d_fn = fn_delta * d_delta + fn_rate * d_rate + fn_imp * d_imp
+        d_ft = -cf * sg * (cd_slope * sg * d_vt * fn + cd * d_fn)
+        d_f = -d_fn * n - fn * d_n + d_ft * t + ft * d_t
+        dq = ti.Vector.zero(ti.f64, 7)
+        dq[3] = d_f[0]
+        dq[4] = d_f[1]
+        dq[0] = -d_f[0]
+        dq[1] = -d_f[1]
+        inv_x6 = (ex[6] - 2.0 * x[6] * (x[5] * ex[5] + x[6] * ex[6]) / s2) / s2    # ∂(s_y/s²)
+        inv_x5 = (ex[5] - 2.0 * x[5] * (x[5] * ex[5] + x[6] * ex[6]) / s2) / s2    # ∂(s_x/s²)
+        dq[5] = -rp * (d_ft * x[6] / s2 + ft * inv_x6)
+        dq[6] = rp * (d_ft * x[5] / s2 + ft * inv_x5)
+        dq[2] = -d_f.dot(g) - ex[2] * f.dot(g_th) - rs * d_ft
+        col = b % 7
+        w = ck if b < 7 else cc
+        for a in ti.static(range(7)):
+            mat[i, a, col] += -w * dq[a]

@@ -4,7 +4,7 @@ and the clearance joint — Lankarani–Nikravesh contact with modified Coulomb 
 import taichi as ti
 
 from ..enums import JointKind
-from ..kernels.contact import contact_force_local, contact_frame
+from ..kernels.contact import add_contact_tangent, contact_force_local, contact_frame
 from ..kernels.worn import NO_START
 from ..kernels.wear import archard_increment
 from .part import Part
@@ -109,23 +109,33 @@ class Joint(Part):
 
     @ti.func
     def assemble_contact(self, i, cc, ck, s, with_matrix):
-        """Contact forces into the residual; their tangents by central differences.
+        """Contact forces into the residual, and their tangents.
 
-        The force touches 7 coordinates and 7 rates, so its Jacobians are 7×7 blocks,
-        differentiated numerically (28 evaluations of a ~100-flop function): a validated
-        approximation (tests/kernels: ≤ 1e-5 of the block's norm) instead of hand-derived
-        tangents of the LN law, the friction regularisation and the contact kinematics.
+        The force touches 7 coordinates and 7 rates, so its Jacobians are 7×7 blocks: by the
+        chain rule for an unworn sleeve (:func:`tisolar.kernels.contact.add_contact_tangent`),
+        by central differences (28 evaluations of the force) for a worn one, whose contact
+        direction comes from a search over the wear profile; both tested against finite
+        differences of the whole residual (tests/kernels/test_system_fd.py).
         """
+        p = self.model.par[i]
         x, xd = self.local(i)
         qf, _, _, _, _, _, phi, _ = self.contact_force(i, x, xd, NO_START)
         for a in ti.static(range(7)):
             self.ws.rhs[i, a] -= s * qf[a]
         if with_matrix == 1:
-            for b in range(7):
-                dq = self.contact_force_derivative(i, x, xd, b, 0, phi)
-                dv = self.contact_force_derivative(i, x, xd, b, 1, phi)
-                for a in ti.static(range(7)):
-                    self.state.mat[i, a, b] += -ck * dq[a] - cc * dv[a]
+            if self.model.sleeve_worn[i] == 1:
+                for b in range(7):
+                    dq = self.contact_force_derivative(i, x, xd, b, 0, phi)
+                    dv = self.contact_force_derivative(i, x, xd, b, 1, phi)
+                    for a in ti.static(range(7)):
+                        self.state.mat[i, a, b] += -ck * dq[a] - cc * dv[a]
+            else:
+                add_contact_tangent(
+                    self.state.mat, i, x, xd, p.body_hinge_x, p.body_hinge_y, p.joint_sleeve_radius,
+                    p.joint_pin_radius, p.joint_clearance, p.contact_k, p.joint_contact_exponent,
+                    p.joint_restitution, self.state.contact_on[i], self.state.contact_vel0[i],
+                    p.joint_min_impact_velocity, p.joint_friction_coefficient, p.joint_friction_v0,
+                    p.joint_friction_v1, ck, cc)
 
     @ti.func
     def after_step(self, i, h):
