@@ -51,9 +51,14 @@ REFERENCE = {
     # The residual is unchanged; the iteration matrix of the clearance cases changes by the
     # differences' error (≤ 7e-7 of the block), so their Newton iterates and, through the
     # rattling, their trajectories differ; every other case unchanged bit for bit.
-    "commit": "analytic contact tangent (issue 12)",
+    # Then: the ANCF element tangent's rank-one parts summed on the upper triangle and
+    # mirrored (exactly symmetric; 36 of 64 entries per Gauss point). The residual is
+    # unchanged; the matrix entries below the diagonal change by round-off, so every
+    # case's Newton iterates change at the tolerance level (the clearance cases, through
+    # the rattling, by more); the converged states meet the same Newton tolerance.
+    "commit": "analytic contact tangent + symmetric element tangent (issue 12)",
     "date": "2026-12-16",
-    "why": "the unworn clearance contact's tangent by the chain rule instead of central differences",
+    "why": "the unworn clearance contact's tangent by the chain rule; the element tangent summed on its upper triangle",
 }
 
 

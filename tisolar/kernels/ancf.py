@@ -130,14 +130,17 @@ def ancf_element(e: ti.template(), l: ti.f64, ea: ti.f64, ei: ti.f64,
             cb = w * s_b * c1
             cpa = 2.0 * w * (0.5 * s_ax + s_b * c2)
             cpg = w * s_b * a32
-            for p in range(8):
-                for q in range(8):
+            for p in range(8):       # the upper triangle; the Hessian is symmetric
+                for q in range(p, 8):
                     stiff[p, q] += ca * da[p] * da[q] + w * ei * dk[p] * dk[q] + cb * (dg[p] * da[q] + da[p] * dg[q])
             for k in range(4):
                 for m in range(4):
                     p_aa[k, m] += cpa * n1[k] * n1[m]
                     p_gg[k, m] += cpg * (n1[k] * n2[m] - n2[k] * n1[m])
     if want_tangent == 1:
+        for p in range(1, 8):
+            for q in range(p):
+                stiff[p, q] = stiff[q, p]
         for k in range(4):
             for m in range(4):
                 stiff[2 * k, 2 * m] += p_aa[k, m]
