@@ -143,3 +143,43 @@ def test_clearance_contact_tangent(rng, slip, worn):
         if field is st.q:
             assert scale > 1e7                      # the contact stiffness is really engaged
         assert np.max(np.abs(fd[:7] - block)) <= 1e-5 * scale, (np.max(np.abs(fd[:7] - block)), scale)
+
+
+def test_chain_rule_contact_tangent_matches_in_kernel_differences(rng):
+    """The unworn sleeve's chain-rule tangent against the central differences the kernel
+    takes for a worn one: the same instance flagged worn with a zero profile (the same
+    force through the worn code path), 40 random states over penetration 0.1–10 µm, stick,
+    ramp and sliding, with and without a recorded contact (δ̇⁻ fixed or moving with δ̇)."""
+    p = preset("CJ-T-M")
+    eng = get_engine([p, p])
+    st = eng.state
+    eng.integrator.initialize()
+    nq = eng.dims.q_count
+    eng.model.load_sleeve_wear(np.zeros((2, eng.dims.wear_bin_count)))
+    worn = np.zeros(eng.dims.instance_count, np.int32)
+    worn[1] = 1
+    eng.model.sleeve_worn.from_numpy(worn)
+    q0 = st.q.to_numpy()
+    hx, hy = p.body.hinge_x, p.body.hinge_y
+    worst = {"K": 0.0, "C": 0.0}
+    for trial in range(40):
+        ang = rng.uniform(-math.pi, math.pi)
+        slip = (0.0, 5e-4, 2e-3, 5e-3)[trial % 4]
+        st.contact_on.from_numpy(np.full(eng.dims.instance_count, trial % 2, np.int32))
+        st.contact_vel0.from_numpy(np.full(eng.dims.instance_count, 0.01))
+        q = np.repeat(q0[:1] + 1e-3 * rng.standard_normal(nq), eng.dims.instance_count, axis=0)
+        q[:, 2] += 0.3 * rng.standard_normal()
+        c, s = math.cos(q[0, 2]), math.sin(q[0, 2])
+        centre = np.array([q[0, 0] + c * hx - s * hy, q[0, 1] + s * hx + c * hy])
+        normal = np.array([math.cos(ang), math.sin(ang)])
+        q[:, 3:5] = centre + (p.joint.clearance + 10 ** rng.uniform(-7, -5)) * normal
+        v = np.repeat(1e-3 * rng.standard_normal((1, nq)), eng.dims.instance_count, axis=0)
+        v[:, 3:5] += slip * np.array([-normal[1], normal[0]]) + rng.uniform(-5e-3, 5e-3) * normal
+        st.q.from_numpy(q)
+        st.v.from_numpy(v)
+        for name, (cc, ck) in (("K", (0.0, 1.0)), ("C", (1.0, 0.0))):
+            mat, _ = eng.statics.assemble_all(0.5, 0.0, cc, ck, 1.0)
+            chain, diff = mat[0][:7, :7], mat[1][:7, :7]
+            worst[name] = max(worst[name], np.max(np.abs(chain - diff)) / np.max(np.abs(diff)))
+    # the differences' own error: truncation and round-off of steps 1e-9·max(1, |x|)
+    assert worst["K"] <= 2e-6 and worst["C"] <= 1e-7, worst
