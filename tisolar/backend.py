@@ -71,6 +71,7 @@ def init(arch: str = "cpu", *, debug: bool = False, cpu_threads: int | None = No
         extra["cpu_max_num_threads"] = int(cpu_threads)
     mode = compile_mode(compile, work=work)
     _plain_source_excerpts()
+    _cached_function_sources()
     if mode == "fast":
         extra["advanced_optimization"] = False
     ti.init(arch=archs[arch], default_fp=ti.f64, default_ip=ti.i32, fast_math=False,
@@ -101,6 +102,21 @@ def _plain_source_excerpts() -> None:
 
     if utils.TextWrapper is TextWrapper:
         utils.TextWrapper = _Unwrapped
+
+
+def _cached_function_sources() -> None:
+    """Taichi's front end reads a ``ti.func``'s source lines (``inspect.getsourcelines``)
+    again at every call site it inlines, ~6 % of a warm start (docs/performance.md); the
+    source of a function does not change within a process, so the lines are cached per
+    function (the returned list is only read). Only for the pinned Taichi."""
+    import functools
+
+    import taichi as ti
+    if ti.__version__ != (1, 7, 4):
+        return
+    from taichi.lang import kernel_impl
+    if not hasattr(kernel_impl.getsourcelines, "cache_info"):
+        kernel_impl.getsourcelines = functools.lru_cache(maxsize=None)(kernel_impl.getsourcelines)
 
 
 def current_arch() -> str | None:

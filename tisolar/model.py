@@ -1,5 +1,4 @@
 """Model: the static per-instance data of a batch, in Taichi fields (never written by a step)."""
-from __future__ import annotations
 
 import numpy as np
 import taichi as ti
@@ -50,6 +49,21 @@ class Model:
         self.sleeve_wear = ti.field(ti.f64, shape=(dims.instance_count, dims.wear_bin_count))
         self.sleeve_worn = ti.field(ti.i32, shape=dims.instance_count)
 
+    @ti.kernel
+    def _load_par(self, table: ti.types.ndarray(dtype=ti.f64, ndim=2)):
+        """par[i].<KERNEL_PARAMS[k]> = table[i, k]; the integer members hold small integers
+        (flags, enums, counts), exact in f64."""
+        n = ti.static(len(KERNEL_PARAMS))
+        for i in range(table.shape[0]):
+            # unrolled in groups of 16 (Taichi warns about a static loop of more than 32)
+            for g in ti.static(range(0, n, 16)):
+                for k in ti.static(range(g, min(g + 16, n))):
+                    member = ti.static(self.par.get_member_field(KERNEL_PARAMS[k]))
+                    if ti.static(_INTEGER[KERNEL_PARAMS[k]]):
+                        member[i] = ti.cast(table[i, k], ti.i32)
+                    else:
+                        member[i] = table[i, k]
+
     def load(self, params: list[InstanceParams]) -> None:
         """Write a batch's parameters into slots 0 … len(params) − 1."""
         check_batch(params)
@@ -58,9 +72,10 @@ class Model:
         rows = [kernel_row(p) for p in params]
         pad = self.dims.instance_count - len(rows)
         rows = rows + [rows[-1]] * pad
-        self.par.from_numpy({k: np.array([r[k] for r in rows],
-                                         dtype=np.int32 if _INTEGER[k] else np.float64)
-                             for k in KERNEL_PARAMS})
+        # one kernel for all members: StructField.from_numpy launches one template kernel per
+        # member (~100), each through Taichi's front end again on every start (docs/performance.md)
+        table = np.array([[r[k] for k in KERNEL_PARAMS] for r in rows], dtype=np.float64)
+        self._load_par(table)
         self.params = list(params)
         self.n_active = len(params)
         self._encoded = {k: np.array([r[k] for r in rows[:self.n_active]]) for k in KERNEL_PARAMS}

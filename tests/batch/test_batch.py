@@ -4,6 +4,7 @@ import math
 import numpy as np
 import pytest
 
+from tisolar.engine import get_engine
 from tisolar.params import preset
 from tisolar.runner import simulate
 from tisolar.validation.ladder import case_batch_equivalence
@@ -109,3 +110,19 @@ def test_the_output_schedule_does_not_change_the_integration():
     assert "max_abs_latch_torque" in cols and a["max_abs_latch_torque"].iloc[0] > 1.0
     for c in cols:
         assert np.isclose(a[c].iloc[0], b[c].iloc[0], rtol=1e-8, atol=1e-12), c
+
+
+def test_every_kernel_parameter_reaches_its_struct_member_exactly():
+    """Model.load writes all members in one kernel from an f64 table: each member, integer
+    flags and enums included, equals the host encoding bit for bit, per instance, and the
+    padding slots repeat the last instance."""
+    from tisolar.model import _INTEGER, KERNEL_PARAMS
+    params = [preset("CJ-T-M", {"joint.clearance": 1e-4 * (1 + k), "joint.friction_coefficient": 0.1 + 0.01 * k})
+              for k in range(3)] + [preset("III", {"integrator.linear_solver": "dense"})]
+    eng = get_engine(params)
+    loaded = eng.model.par.to_numpy()
+    for name in KERNEL_PARAMS:
+        got = loaded[name]
+        assert (got.dtype == np.int32) == bool(_INTEGER[name]), name
+        assert np.array_equal(got[:len(params)], eng.model.encoded(name).astype(got.dtype)), name
+        assert np.all(got[len(params):] == got[len(params) - 1]), name

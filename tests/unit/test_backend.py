@@ -30,6 +30,10 @@ def _broken() -> ti.f64:
 
 
 def test_compile_errors_keep_their_source_excerpt():
+    # the front end reads each function's source through tisolar.backend's per-function
+    # cache (pinned Taichi); the excerpt and its caret must be the same as without it
+    from taichi.lang import kernel_impl
+    assert hasattr(kernel_impl.getsourcelines, "cache_info") or ti.__version__ != (1, 7, 4)
     with pytest.raises(ti.TaichiCompilationError) as e:
         _broken()
     msg = str(e.value)
