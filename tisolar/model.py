@@ -73,7 +73,7 @@ class Model:
         pad = self.dims.instance_count - len(rows)
         rows = rows + [rows[-1]] * pad
         # one kernel for all members: StructField.from_numpy launches one template kernel per
-        # member (~100), each through Taichi's front end again on every start (docs/performance.md)
+        # member (87), each through Taichi's front end again on every start (docs/performance.md)
         table = np.array([[r[k] for k in KERNEL_PARAMS] for r in rows], dtype=np.float64)
         self._load_par(table)
         self.params = list(params)
