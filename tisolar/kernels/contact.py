@@ -160,27 +160,21 @@ def add_contact_tangent(mat: ti.template(), i: ti.i32, x: ti.template(), xd: ti.
         v_imp = ti.max(delta_dot, min_impact_velocity)
         if delta_dot > min_impact_velocity:
             imp_moves = 1
-    damp = 0.75 * (1.0 - ce * ce)
-    fn = 0.0
-    fn_delta = 0.0        # ∂F_N/∂δ, ∂F_N/∂δ̇, ∂F_N/∂δ̇⁻
+    fn = ln_normal_force(delta, delta_dot, v_imp, k, n_exp, ce)
+    fn_delta = 0.0        # ∂F_N/∂δ, ∂F_N/∂δ̇, ∂F_N/∂δ̇⁻ on the branch where F_N > 0
     fn_rate = 0.0
     fn_imp = 0.0
-    if delta > 0.0:
+    if fn > 0.0:
+        damp = 0.75 * (1.0 - ce * ce)
         pw = delta ** n_exp
-        fac = 1.0 + damp * delta_dot / v_imp
-        if k * pw * fac > 0.0:
-            fn = k * pw * fac
-            fn_delta = k * n_exp * delta ** (n_exp - 1.0) * fac
-            fn_rate = k * pw * damp / v_imp
-            fn_imp = -k * pw * damp * delta_dot / (v_imp * v_imp)
+        fn_delta = k * n_exp * delta ** (n_exp - 1.0) * (1.0 + damp * delta_dot / v_imp)
+        fn_rate = k * pw * damp / v_imp
+        fn_imp = -k * pw * damp * delta_dot / (v_imp * v_imp)
     sg = ti.math.sign(vt)
     va = ti.abs(vt)
-    cd = 1.0
-    cd_slope = 0.0        # ∂c_d/∂|v_t|
-    if va <= v0:
-        cd = 0.0
-    elif va < v1:
-        cd = (va - v0) / (v1 - v0)
+    cd = friction_factor(va, v0, v1)
+    cd_slope = 0.0        # ∂c_d/∂|v_t| on the ramp of eq (58)
+    if va > v0 and va < v1:
         cd_slope = 1.0 / (v1 - v0)
     ft = -cf * cd * fn * sg
     f = -fn * n + ft * t
