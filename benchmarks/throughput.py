@@ -19,9 +19,19 @@ figure is the median of --repeat runs):
 4. **Roofline** — estimated flops per instance-step (from the operation counts of the
    formulae, see FLOPS below) and the achieved fraction of this machine's DGEMM rate,
    measured with numpy in the same run.
+5. **Monte Carlo** — a study file's members (default ``studies/monte_carlo_clearance.toml``,
+   the CJ-T-M Monte Carlo of issue 12's target 1) run as ``tisolar ensemble`` runs them, shard
+   by shard (``chunk_size``), less the tables: the wall time with the compile, instance-s
+   per wall-s, steps, rejections, Newton iterations and impacts per instance, and the cost
+   per phase from each output interval's wall time (``SimulationResult.interval_walls``):
+   the drive manoeuvre (t ≤ ``drive.hold_end + drive.ramp_time``), bursts (intervals
+   costing more than 3× the shard's median) and the rest. The default is the first
+   --mc-n 64 members over --mc-t-end 5 s; the full target-1 run is
+   ``--skip scaling,levers,clearance --mc-n 1024 --mc-t-end 120`` (about an hour on 2 cores).
 
 Command:
     python benchmarks/throughput.py [--sizes 256,1024,4096,8192] [--t-sim 0.3] [--repeat 3]
+        [--mc-study FILE] [--mc-n 64] [--mc-t-end 5]
 """
 from __future__ import annotations
 
@@ -30,6 +40,8 @@ import math
 import os
 import statistics
 import time
+
+from pathlib import Path
 
 import numpy as np
 
@@ -122,7 +134,12 @@ def main(argv=None):
     ap.add_argument("--lever-n", type=int, default=1024)
     ap.add_argument("--clearance-n", type=int, default=256)
     ap.add_argument("--clearance-t-sim", type=float, default=0.3)
-    ap.add_argument("--skip", default="", help="comma-separated sections to skip: scaling,levers,clearance")
+    ap.add_argument("--mc-study", default=str(Path(__file__).parents[1] / "studies" / "monte_carlo_clearance.toml"))
+    ap.add_argument("--mc-n", type=int, default=64, help="members of the Monte Carlo section (0: the study's own)")
+    ap.add_argument("--mc-t-end", type=float, default=5.0, help="simulated span of the Monte Carlo section "
+                    "(0: the study's own) [s]")
+    ap.add_argument("--skip", default="", help="comma-separated sections to skip: "
+                    "scaling,levers,clearance,montecarlo")
     ap.add_argument("--arch", default="cpu")
     args = ap.parse_args(argv)
     skip = set(filter(None, args.skip.split(",")))
@@ -202,6 +219,53 @@ def main(argv=None):
               f"{steps_fx / n / t_fix:>15.0f}   (timed over {t_fix:.3g} s)")
         print(f"adaptive / fixed smallest step: {(t_sim / wall_ad) / (t_fix / wall_fx):.1f}×; "
               f"adaptive run factorised the matrix in {facts_ad:.0%} of its Newton iterations")
+
+    if "montecarlo" not in skip:
+        _monte_carlo(args.mc_study, args.mc_n, args.mc_t_end, args.arch)
+
+
+def _monte_carlo(path: str, n: int, t_end: float, arch: str):
+    """Section 5: a study's members shard by shard as ``tisolar ensemble`` runs them."""
+    from tisolar.runner import simulate
+    from tisolar.studyfile import load_study
+    study = load_study(path, n=n or None).study
+    t_end = t_end or study.t_end
+    params = study.instances()
+    n = len(params)
+    print(f"\n5. Monte Carlo ({Path(path).name}: {n} members of {study.base}, {t_end:g} s, shards of "
+          f"{study.chunk_size}; the compile mode is auto's pick for the first shard)")
+    t0 = time.perf_counter()
+    summ, phases, shard_walls = [], {"manoeuvre": 0.0, "bursts": 0.0, "rest": 0.0}, []
+    for first in range(0, n, study.chunk_size):
+        ps = params[first:first + study.chunk_size]
+        t1 = time.perf_counter()
+        res = simulate(ps, t_end=t_end, output_dt=study.output_dt, arch=arch)
+        shard_walls.append(time.perf_counter() - t1)
+        summ.append(res.summary)
+        iv = res.interval_walls
+        drive = ps[0].drive
+        manoeuvre = iv.t_end <= drive.hold_end + drive.ramp_time + 1e-9 if drive.enabled else iv.t_end < 0
+        burst = ~manoeuvre & (iv.wall > 3.0 * iv.wall[~manoeuvre].median())
+        phases["manoeuvre"] += iv.wall[manoeuvre].sum()
+        phases["bursts"] += iv.wall[burst].sum()
+        phases["rest"] += iv.wall[~manoeuvre & ~burst].sum()
+        if first == 0:
+            compile_s, first_span = res.compile_time, iv.t_start.iloc[0] if len(iv) else t_end
+        print(f"   shard {first // study.chunk_size}: {len(ps)} members, {shard_walls[-1]:.1f} s wall "
+              f"(stepping {res.wall_time:.1f} s)", flush=True)
+    wall = time.perf_counter() - t0
+    import pandas as pd
+    s = pd.concat(summ, ignore_index=True)
+    steps, rej, newton = s.steps.sum(), s.rejected_steps.sum(), s.newton_iterations.sum()
+    stepping = sum(phases.values())
+    print(f"wall {wall:.1f} s ({wall / 3600:.2f} h) with the first shard's compile and first output interval "
+          f"({compile_s:.1f} s, to t = {first_span:g} s): {n * t_end / wall:.1f} instance-s per wall-s; "
+          f"{int((s.status == 'finished').sum())} of {n} finished")
+    print(f"per instance: {steps / n:,.0f} accepted + {rej / n:,.0f} rejected steps, "
+          f"{newton / (steps + rej):.2f} Newton iterations per attempted step, {s.impacts.mean():,.0f} impacts")
+    print(f"{'phase':12s} {'share of stepping':>17s} {'wall [s]':>9s}")
+    for k, v in phases.items():
+        print(f"{k:12s} {v / stepping:>17.1%} {v:>9.1f}")
 
 
 if __name__ == "__main__":

@@ -28,6 +28,10 @@ class SimulationResult:
         wall_time: seconds spent stepping (excluding compilation).
         compile_time: seconds spent compiling/loading kernels on first use.
         metadata: provenance (package version, t_end, output_dt, arch).
+        interval_walls: where the wall time went: one row per output interval after the
+            first (whose time is in ``compile_time``) and per chunk of the batch —
+            ``chunk, t_start, t_end`` [s] and ``wall`` [s], the batch's wall time to step
+            through it (rattling bursts and impacts show as costly intervals).
     """
     summary: pd.DataFrame
     timeseries: pd.DataFrame
@@ -35,6 +39,7 @@ class SimulationResult:
     wall_time: float = 0.0
     compile_time: float = 0.0
     metadata: dict = field(default_factory=dict)
+    interval_walls: pd.DataFrame = field(default_factory=pd.DataFrame)
 
     def instance(self, i: int) -> pd.DataFrame:
         """Time series of one instance."""

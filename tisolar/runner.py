@@ -146,7 +146,7 @@ def simulate(params: "InstanceParams | Sequence[InstanceParams] | pd.DataFrame",
             sys.stderr.write(f"[tisolar] instances {start}–{stop - 1} of {n}\n")
         part, ct, w = _run_chunk(params[start:stop], labels[start:stop], t_end, output_dt, arch, progress,
                                  None if sleeve_wear is None else sleeve_wear[start:stop], t0, n * t_end)
-        for table in part:
+        for table in part[:3]:
             table["instance"] += start
         parts.append(part)
         if start == 0:
@@ -154,12 +154,14 @@ def simulate(params: "InstanceParams | Sequence[InstanceParams] | pd.DataFrame",
         else:
             wall += ct + w          # a later chunk compiles nothing: its first segment is run time
         t0 = time.perf_counter()
-    summary, ts, wear_profiles = (pd.concat(tables, ignore_index=True) if len(tables) > 1 else tables[0]
-                                  for tables in zip(*parts))
+    for k, part in enumerate(parts):
+        part[3].insert(0, "chunk", k)
+    summary, ts, wear_profiles, intervals = (pd.concat(tables, ignore_index=True) if len(tables) > 1 else tables[0]
+                                             for tables in zip(*parts))
     from .provenance import provenance
     meta = dict(provenance(arch=arch), t_end=t_end, output_dt=output_dt, instance_count=n)
     return SimulationResult(summary=summary, timeseries=ts, wear_profiles=wear_profiles,
-                            wall_time=wall, compile_time=compile_time, metadata=meta)
+                            wall_time=wall, compile_time=compile_time, metadata=meta, interval_walls=intervals)
 
 
 def _run_chunk(params, labels, t_end, output_dt, arch, progress, sleeve_wear, t0, work):
@@ -171,7 +173,7 @@ def _run_chunk(params, labels, t_end, output_dt, arch, progress, sleeve_wear, t0
     if sleeve_wear is not None:
         eng.model.load_sleeve_wear(sleeve_wear)
     times = output_times(t_end, output_dt)
-    rec, grid, compile_time, wall = _integrate(eng, times, progress, t0)
+    rec, grid, compile_time, wall, seg_wall = _integrate(eng, times, progress, t0)
     available = _channel_available(eng.model)
     rec = np.where(available[:, None, :], rec, np.nan)
     grid = np.where(_series_available(available)[:, None, :], grid, np.nan)
@@ -181,7 +183,8 @@ def _run_chunk(params, labels, t_end, output_dt, arch, progress, sleeve_wear, t0
     wear = eng.state.wear.to_numpy()[:len(params)]
     summary = _summary(eng, params, labels, rec, _table(rec, keep, OUTPUT_NAMES), t_end, available, wear)
     ts = _table(grid, keep, SERIES_NAMES)
-    return (summary, ts, _wear_profiles(eng, wear)), compile_time, wall
+    intervals = pd.DataFrame({"t_start": times[1:-1], "t_end": times[2:], "wall": seg_wall})
+    return (summary, ts, _wear_profiles(eng, wear), intervals), compile_time, wall
 
 
 def _as_instances(params) -> list[InstanceParams]:
@@ -214,7 +217,8 @@ def output_times(t_end: float, output_dt: float) -> np.ndarray:
 
 def _integrate(eng, times: np.ndarray, progress: bool, t0: float):
     """Initialise, advance segment by segment to each output time and record: the frames
-    (n, n_times, n_out), the compile time (set-up and first segment) and the wall time."""
+    (n, n_times, n_out), the compile time (set-up and first segment), the wall time and the
+    wall time of each later output interval (n_times − 2,) [s]."""
     from .enums import Status
     ig, st = eng.integrator, eng.state
     n = eng.model.n_active
@@ -228,16 +232,18 @@ def _integrate(eng, times: np.ndarray, progress: bool, t0: float):
     compile_time = time.perf_counter() - t0
     prog = Progress(times[-1], n, enabled=progress)
     t1 = time.perf_counter()
-    for tk in times[2:]:
+    marks = np.empty(max(len(times) - 2, 0))
+    for k, tk in enumerate(times[2:]):
         ig.advance(tk)
         frames.append(ig.record())
         grid.append(ig.record_grid(tk))
         if progress:
             prog.update(tk, int(np.sum(st.status.to_numpy()[:n] == Status.FAILED)))
+        marks[k] = time.perf_counter()
     wall = time.perf_counter() - t1
     ig.finish()
     prog.update(times[-1], int(np.sum(st.status.to_numpy()[:n] == Status.FAILED)), force=True)
-    return np.stack(frames, axis=1), np.stack(grid, axis=1), compile_time, wall
+    return np.stack(frames, axis=1), np.stack(grid, axis=1), compile_time, wall, np.diff(marks, prepend=t1)
 
 
 def _series_available(available: np.ndarray) -> np.ndarray:

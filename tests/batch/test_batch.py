@@ -51,6 +51,10 @@ def test_summary_and_timeseries_columns():
     assert s.loc[0, "final_deploy_angle"] > math.pi / 2
     # the drive force pushes the body along +y
     assert s.loc[1, "final_body_y"] > 0
+    # where the wall time went: every output interval after the first (which compiles)
+    iv = res.interval_walls
+    assert np.allclose(iv["t_start"], [0.1, 0.2, 0.3, 0.4]) and np.allclose(iv["t_end"], [0.2, 0.3, 0.4, 0.5])
+    assert (iv["chunk"] == 0).all() and (iv["wall"] > 0).all() and iv["wall"].sum() <= res.wall_time
 
 
 def test_drive_force_follows_eq_62():
@@ -88,6 +92,7 @@ def test_batch_beyond_the_capacity_is_streamed_in_chunks_with_the_same_results()
     big = simulate(params, t_end=0.02, output_dt=0.01)
     assert len(big.summary) == n and big.summary["instance"].tolist() == list(range(n))
     assert sorted(big.timeseries["instance"].unique()) == list(range(n))
+    assert big.interval_walls["chunk"].tolist() == [0, 1]     # one interval after the first, per chunk
     alone = simulate(params[cap - 4:], t_end=0.02, output_dt=0.01)      # across the chunk boundary
     a = alone.summary.drop(columns="instance").reset_index(drop=True)
     b = big.summary.iloc[cap - 4:].drop(columns="instance").reset_index(drop=True)
