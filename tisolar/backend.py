@@ -119,6 +119,23 @@ def _cached_function_sources() -> None:
         kernel_impl.getsourcelines = functools.lru_cache(maxsize=None)(kernel_impl.getsourcelines)
 
 
+def instance_spread(n_active: int) -> int:
+    """Virtual loop indices per instance for the kernels that loop over instances.
+
+    Taichi 1.7's CPU range-for gives each thread one contiguous block of at least 512
+    iterations (MakeCPUMultithreadedRangeFor), so a loop over fewer than 512 × threads
+    instances would leave threads idle; such a kernel loops over ``n_active × spread``
+    indices and runs instance ``j // spread`` where ``j % spread == 0``. The spread is the
+    least that gives every thread a block: a fixed 512 made a launch with nothing to do cost
+    0.2 ms, a tenth of a segment of the ideal-joint spacecraft at h = 8 ms
+    (docs/performance.md). 1 off the CPU."""
+    if _ARCH not in (None, "cpu"):
+        return 1
+    from taichi.lang import impl
+    threads = max(1, int(impl.current_cfg().cpu_max_num_threads))
+    return max(1, -(-512 * threads // max(int(n_active), 1)))
+
+
 def current_arch() -> str | None:
     return _ARCH
 

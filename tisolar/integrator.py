@@ -23,6 +23,7 @@ import taichi as ti
 
 from .dims import Dims
 from .enums import FailReason, JointKind, Status, ThermalMode
+from .backend import instance_spread
 from .model import Model
 from .state import State
 from .system.assembly import Assembly
@@ -37,7 +38,6 @@ from .workspace import Workspace
 
 __all__ = ["GeneralizedAlpha", "MODE_STEP", "MODE_INIT"]
 
-_SPREAD = 512    # virtual loop indices per instance (see _advance)
 _GROW_AFTER = 8  # consecutive accepted steps before a reduced dt is doubled again
 _REUSE_CONTRACTION = 0.1   # slowest accepted contraction of a reused iteration matrix
 _SNAP = 1e-6               # relative step change of a landing on an output time (advance_instance)
@@ -224,14 +224,12 @@ class GeneralizedAlpha:
             self.thermal.restore_start(i)
 
     @ti.kernel
-    def _advance(self, n_active: ti.i32, t_target: ti.f64):
+    def _advance(self, n_active: ti.i32, t_target: ti.f64, spread: ti.i32):
         """Every running instance steps on its own until t_target (or failure)."""
-        # Taichi 1.7 gives each CPU thread max(ceil(n/threads), 512) iterations of a
-        # range-for (MakeCPUMultithreadedRangeFor), so a batch of ≤ 512 instances would run on
-        # one thread: iterate over _SPREAD virtual indices per instance instead
-        for j in range(n_active * _SPREAD):
-            if j % _SPREAD == 0:
-                self.advance_instance(j // _SPREAD, t_target)
+        # every CPU thread gets instances however small the batch (backend.instance_spread)
+        for j in range(n_active * spread):
+            if j % spread == 0:
+                self.advance_instance(j // spread, t_target)
 
     @ti.func
     def advance_instance(self, i, t_target):
@@ -342,7 +340,7 @@ class GeneralizedAlpha:
 
     def advance(self, t_target: float) -> None:
         """Advance every running instance to ``t_target`` [s]."""
-        self._advance(self.n_active, float(t_target))
+        self._advance(self.n_active, float(t_target), instance_spread(self.n_active))
 
     def finish(self) -> None:
         """Mark the instances still running as finished (the end of a run)."""
@@ -352,10 +350,11 @@ class GeneralizedAlpha:
         """Output channels (n_active, output_count) at each instance's current time."""
         return self.recorder.record(self.n_active)
 
-    def record_grid(self, t_grid: float):
-        """Channels on the output time ``t_grid`` and the envelopes of the interval it closes,
-        (n_active, len(SERIES_NAMES)); call once per output time, after advance(t_grid)."""
-        return self.recorder.record_grid(self.n_active, t_grid)
+    def record_segment(self, t_grid: float):
+        """The end of a segment, after advance(t_grid): (record(), the channels on the output
+        time ``t_grid`` and the envelopes of the interval it closes, (n_active,
+        len(SERIES_NAMES))); call once per output time."""
+        return self.recorder.record_segment(self.n_active, t_grid)
 
     def invariants(self):
         """(n_active, 5): kinetic energy [J], strain energy [J], P_x, P_y [N·s], L_z [N·m·s]."""

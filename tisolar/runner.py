@@ -223,20 +223,25 @@ def _integrate(eng, times: np.ndarray, progress: bool, t0: float):
     ig, st = eng.integrator, eng.state
     n = eng.model.n_active
     ig.initialize()
-    frames, grid = [ig.record()], [ig.record_grid(times[0])]
+    frames, grid = [], []
+
+    def record(t_grid):
+        frame, row = ig.record_segment(t_grid)
+        frames.append(frame)
+        grid.append(row)
+
+    record(times[0])
     # the first segment compiles the stepping kernel; time it apart from the run
     if len(times) > 1:
         ig.advance(times[1])
-        frames.append(ig.record())
-        grid.append(ig.record_grid(times[1]))
+        record(times[1])
     compile_time = time.perf_counter() - t0
     prog = Progress(times[-1], n, enabled=progress)
     t1 = time.perf_counter()
     marks = np.empty(max(len(times) - 2, 0))
     for k, tk in enumerate(times[2:]):
         ig.advance(tk)
-        frames.append(ig.record())
-        grid.append(ig.record_grid(tk))
+        record(tk)
         if progress:
             prog.update(tk, int(np.sum(st.status.to_numpy()[:n] == Status.FAILED)))
         marks[k] = time.perf_counter()

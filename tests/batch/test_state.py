@@ -38,6 +38,24 @@ def test_snapshot_restore_continue_is_bit_identical():
     assert (st.step_count.to_numpy()[:n] > 100).all() and st.impact_count.to_numpy()[0] >= 0
 
 
+def test_the_segment_frame_is_the_outputs_of_the_current_state():
+    # record_segment's frame is the outputs of each instance's last accepted step, kept from
+    # the step loop, not computed again: bit for bit what record() computes afresh, at every
+    # output time (steps landing on it and steps past it, multirate thermal columns that ran
+    # ahead, contact memory and wear updated after the step)
+    eng = get_engine(_batch())
+    ig = eng.integrator
+    ig.initialize()
+    for k, t in enumerate((0.0, 0.013, 0.05, 0.2, 0.31, 0.6)):
+        if t > 0:
+            ig.advance(t)
+        fresh = ig.record()
+        frame, row = ig.record_segment(t)
+        assert np.array_equal(frame, fresh, equal_nan=True), f"frame at t = {t} differs from record()"
+        assert (row[:, 0] == t).all()
+    assert (eng.state.status.to_numpy()[:len(_batch())] == Status.RUNNING).all()
+
+
 def test_a_run_leaves_the_model_unchanged():
     eng = get_engine(_batch())
     before = _model_snapshot(eng.model)

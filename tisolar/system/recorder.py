@@ -7,8 +7,9 @@ import numpy as np
 import taichi as ti
 
 from ..dims import ENVELOPE_CHANNELS, METRIC_NAMES, OUTPUT_INDEX, OUTPUT_NAMES
-from ..enums import JointKind
+from ..enums import JointKind, Status
 from ..kernels.ancf import GAUSS_W, GAUSS_XI, ancf_element_energy, hermite_values
+from ..backend import instance_spread
 from ..kernels.layout import node_base
 from ..kernels.worn import NO_START
 from .part import Part
@@ -147,44 +148,63 @@ class Recorder(Part):
             self.state.envelope[i, k] = ti.max(self.state.envelope[i, k], ti.abs(o[_ENV[k]]))
 
     @ti.kernel
-    def _record_grid(self, n_active: ti.i32, t_grid: ti.f64, out: ti.types.ndarray(dtype=ti.f64, ndim=2)):
-        """Channels at t_grid, linear between the two step boundaries around it (exactly the
-        boundary's values when a step ends on t_grid; NaN for an instance that stopped
-        before it), then the envelopes, which restart for the next interval."""
+    def _record_segment(self, n_active: ti.i32, t_grid: ti.f64, frame: ti.types.ndarray(dtype=ti.f64, ndim=2),
+                        grid: ti.types.ndarray(dtype=ti.f64, ndim=2)) -> ti.i32:
+        """The end of a segment in one launch: the frame at each instance's own time (the
+        outputs of its last accepted step, ``out_last``, which are outputs(t) of its current
+        state) and the grid row — the channels at t_grid, linear between the two step
+        boundaries around it (exactly the boundary's values when a step ends on t_grid; NaN for
+        an instance that stopped before it), then the envelopes, which restart for the next
+        interval. Returns the number of failed instances: their thermal columns may have run
+        ahead of the last accepted state, so their frames must be computed afresh (record)."""
+        failed = 0
         for i in range(n_active):
+            if self.state.status[i] == Status.FAILED:
+                failed += 1
+            for k in ti.static(range(_N_OUT)):
+                frame[i, k] = self.state.out_last[i, k]
             t1 = self.state.t[i]
             t0 = self.state.t_prev[i]
             if t1 < t_grid - 1e-9 * ti.max(1.0, ti.abs(t_grid)):
                 for k in ti.static(range(_N_OUT)):
-                    out[i, k] = ti.math.nan
+                    grid[i, k] = ti.math.nan
             elif t1 == t_grid or t1 <= t0:
                 for k in ti.static(range(_N_OUT)):
-                    out[i, k] = self.state.out_last[i, k]
+                    grid[i, k] = self.state.out_last[i, k]
             else:
                 w = (t_grid - t0) / (t1 - t0)
                 for k in ti.static(range(_N_OUT)):
                     a = self.state.out_prev[i, k]
-                    out[i, k] = a + w * (self.state.out_last[i, k] - a)
-            out[i, 0] = t_grid
+                    grid[i, k] = a + w * (self.state.out_last[i, k] - a)
+            grid[i, 0] = t_grid
             for k in ti.static(range(_N_ENV)):
-                out[i, _N_OUT + k] = self.state.envelope[i, k]
+                grid[i, _N_OUT + k] = self.state.envelope[i, k]
                 self.state.envelope[i, k] = 0.0
+        return failed
 
-    def record_grid(self, n_active: int, t_grid: float):
-        """(n_active, output_count + 3): the channels on the output time ``t_grid`` and the
-        envelopes of the interval it closes (:data:`tisolar.dims.SERIES_NAMES`)."""
-        # written straight into an array of the active rows: copying the capacity-sized
-        # field at every output time cost ~0.5 ms, more than a step of a small batch
-        out = np.empty((n_active, _N_OUT + _N_ENV))
-        self._record_grid(n_active, float(t_grid), out)
-        return out
+    def record_segment(self, n_active: int, t_grid: float):
+        """(frame, grid row) at the end of the segment to ``t_grid``: the frame as
+        :meth:`record` gives it, (n_active, output_count), and the channels on the output time
+        and the envelopes of the interval it closes, (n_active, output_count + 3)
+        (:data:`tisolar.dims.SERIES_NAMES`). One launch instead of two, and no outputs computed
+        again while no instance has failed (a segment of a step or two of a large batch paid
+        more for recording than for stepping)."""
+        # written straight into arrays of the active rows: copying the capacity-sized field at
+        # every output time cost ~0.5 ms, more than a step of a small batch
+        frame = np.empty((n_active, _N_OUT))
+        grid = np.empty((n_active, _N_OUT + _N_ENV))
+        if self._record_segment(n_active, float(t_grid), frame, grid) > 0:
+            frame = self.record(n_active)
+        return frame, grid
 
     @ti.kernel
-    def _record(self, n_active: ti.i32, out: ti.types.ndarray(dtype=ti.f64, ndim=2)):
-        for i in range(n_active):
-            o = self.outputs(i, self.state.t[i])
-            for k in ti.static(range(_N_OUT)):
-                out[i, k] = o[k]
+    def _record(self, n_active: ti.i32, out: ti.types.ndarray(dtype=ti.f64, ndim=2), spread: ti.i32):
+        for j in range(n_active * spread):     # outputs cost µs each: every thread
+            if j % spread == 0:
+                i = j // spread
+                o = self.outputs(i, self.state.t[i])
+                for k in ti.static(range(_N_OUT)):
+                    out[i, k] = o[k]
 
     @ti.kernel
     def _invariants(self, n_active: ti.i32):
@@ -231,7 +251,7 @@ class Recorder(Part):
     def record(self, n_active: int):
         """Output channels (n_active, output_count) at each instance's current time."""
         out = np.empty((n_active, _N_OUT))
-        self._record(n_active, out)
+        self._record(n_active, out, instance_spread(n_active))
         return out
 
     def invariants(self, n_active: int):
