@@ -195,6 +195,21 @@ class GeneralizedAlpha:
         return ok, reason, it
 
     @ti.func
+    def on_ladder(self, x, p):
+        """The step the controller's proposal x [s] is rounded down to: the largest
+        dt · r^-k ≤ x (k = 0, 1, …; r = integrator.step_ratio), not below dt_min while x is
+        not; x itself for r = 1. Steps on a ladder repeat, and a repeated step reuses the
+        factorised iteration matrix (newton_step)."""
+        y = x
+        r = p.integrator_step_ratio
+        if r > 1.0:
+            k = ti.max(0.0, ti.ceil(ti.log(p.integrator_dt / x) / ti.log(r) - 1e-9))
+            y = p.integrator_dt * r ** (-k)
+            if y < p.integrator_dt_min and x >= p.integrator_dt_min:
+                y = p.integrator_dt_min
+        return y
+
+    @ti.func
     def single_rate_fem(self, i):
         p = self.model.par[i]
         return p.thermal_load == ThermalMode.FEM and p.thermal_step == 0.0
@@ -249,11 +264,13 @@ class GeneralizedAlpha:
             mets[m] = self.state.metric_max[i, m]
         while status == Status.RUNNING and t < t_target:
             # the step is never shortened to hit t_target (that would let the output
-            # schedule change the trajectory); it only snaps onto t_target when the
-            # remaining time is one step to within round-off
+            # schedule change the trajectory); a fixed step only snaps onto t_target when the
+            # remaining time is one step to within round-off. An adaptive step never does:
+            # on the step ladder its sums meet output times to round-off all the time, and
+            # the snapped step's round-off would make the rattling depend on the outputs
             h = dt
             landing = 0
-            if ti.abs(t_target - t - h) <= _SNAP * h:
+            if p.integrator_adaptive == 0 and ti.abs(t_target - t - h) <= _SNAP * h:
                 h = t_target - t
                 landing = 1
             thermal_ok = 1
@@ -280,8 +297,7 @@ class GeneralizedAlpha:
                 steps += 1
                 streak += 1
                 if p.integrator_adaptive == 1:
-                    if landing == 0 or grow < 1.0:
-                        dt = ti.min(p.integrator_dt, ti.max(h * grow, p.integrator_dt_min))
+                    dt = self.on_ladder(ti.min(p.integrator_dt, ti.max(h * grow, p.integrator_dt_min)), p)
                 elif streak >= _GROW_AFTER and dt < p.integrator_dt:
                     dt = ti.min(2.0 * dt, p.integrator_dt)
                     streak = 0
@@ -297,7 +313,7 @@ class GeneralizedAlpha:
                 rejects += 1
                 streak = 0
                 if reason == FailReason.STEP_TOO_SMALL:
-                    dt = h * ti.max(0.2, grow)
+                    dt = self.on_ladder(h * ti.max(0.2, grow), p)
                 else:
                     dt = 0.5 * ti.min(dt, h)
                 if dt < p.integrator_dt_min:

@@ -46,7 +46,7 @@ PLAIN_PATHS = (
     "panel.core_thickness", "panel.face_conductivity", "panel.core_conductivity",
     "tip_load.force_x", "tip_load.force_y",
     "integrator.dt", "integrator.dt_min", "integrator.newton_tol", "integrator.newton_max_iter",
-    "integrator.adaptive", "integrator.error_tol", "integrator.linear_solver",
+    "integrator.adaptive", "integrator.error_tol", "integrator.step_ratio", "integrator.linear_solver",
     "integrator.jacobian_reuse",
     "metrics.late_window_start",
 )

@@ -24,6 +24,7 @@ VARIANTS = {
     "IJ-T-M+sun+dense": ("IJ-T-M", {"thermal.sunrise_time": 0.0, "integrator.linear_solver": "dense"}),
     "IJ-T-M+sun+single-rate": ("IJ-T-M", {"thermal.sunrise_time": 0.0, "thermal.step": 0.0}),
     "CJ-M+full-newton": ("CJ-M", {"integrator.jacobian_reuse": False}),
+    "CJ-M+continuous-step": ("CJ-M", {"integrator.step_ratio": 1.0}),
 }
 
 REFERENCE = {
@@ -56,9 +57,15 @@ REFERENCE = {
     # unchanged; the matrix entries below the diagonal change by round-off, so every
     # case's Newton iterates change at the tolerance level (the clearance cases, through
     # the rattling, by more); the converged states meet the same Newton tolerance.
-    "commit": "analytic contact tangent + symmetric element tangent (issue 12)",
+    # 2026-12-16 (third session): the adaptive step on a ladder dt·2^-k
+    # (integrator.step_ratio = 2, issue 12): the clearance cases take other (never larger)
+    # steps than the controller proposes, so their trajectories differ; every other case
+    # unchanged bit for bit; the step_ratio column added. The continuous controller is kept
+    # as the case CJ-M+continuous-step, which reproduced the previous table's CJ-M row bit
+    # for bit (every column but step_ratio) when this table was made.
+    "commit": "adaptive step on a ladder (issue 12)",
     "date": "2026-12-16",
-    "why": "the unworn clearance contact's tangent by the chain rule; the element tangent summed on its upper triangle",
+    "why": "the clearance joint's adaptive step rounded down to dt·2^-k so that steps repeat and reuse the factorised matrix",
 }
 
 

@@ -30,6 +30,29 @@ def test_64_clearances_adapt_their_own_steps():
     assert s["wear_peak_angle_deg"].notna().all()
 
 
+def test_adaptive_steps_on_the_ladder_repeat_and_reuse_the_factors():
+    # the controller's proposals are rounded down to dt·2^-k (integrator.step_ratio = 2): the
+    # steps repeat, a repeated step reuses the factorised matrix, and a rounded-down step is
+    # rejected less often; step_ratio = 1 is the continuous controller
+    from tisolar.engine import get_engine
+    members = [preset("CJ-M", {"joint.friction_coefficient": 0.15 * (1 + 1e-6 * k)}) for k in range(4)]
+    ladder = members + [p.replace({"integrator.step_ratio": 1.0}) for p in members]
+    eng = get_engine(ladder)
+    ig, st = eng.integrator, eng.state
+    ig.initialize()
+    rungs = []
+    for t in np.arange(0.05, 1.5, 0.05):
+        ig.advance(float(t))
+        rungs.append(np.log2(1e-3 / st.dt.to_numpy()[:8]))
+    rungs = np.array(rungs)
+    assert np.allclose(rungs[:, :4], np.round(rungs[:, :4]), rtol=0, atol=1e-9)     # on the ladder
+    assert rungs[:, :4].max() >= 2                                                  # and it moves on it
+    assert not np.allclose(rungs[:, 4:], np.round(rungs[:, 4:]), rtol=0, atol=1e-6)  # continuous
+    facts = st.jac_count.to_numpy()[:8].reshape(2, 4).sum(axis=1)
+    rejected = st.reject_count.to_numpy()[:8].reshape(2, 4).sum(axis=1)
+    assert facts[0] < 0.6 * facts[1] and rejected[0] < 0.7 * rejected[1], (facts, rejected)
+
+
 def test_output_schedule_does_not_change_the_integration():
     a = simulate(preset("CJ-M"), t_end=1.0, output_dt=0.01).summary
     b = simulate(preset("CJ-M"), t_end=1.0, output_dt=0.1).summary

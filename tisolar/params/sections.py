@@ -271,6 +271,8 @@ class IntegratorParams(_Section):
     newton_max_iter: int = param(12, "-", "Newton iterations before the step is retried with dt/2", lo=1, hi=100)
     adaptive: bool = param(False, "-", "per-instance step control by the local error of the pin–sleeve motion")
     error_tol: float = param(1e-8, "m", "local error tolerance on the pin–sleeve relative displacement", lo=1e-15, hi=1.0)
+    step_ratio: float = param(2.0, "-", "adaptive step: the steps are dt, dt/r, dt/r², … (r = step_ratio), "
+                              "so that steps repeat and reuse the factorised matrix; 1: any step", lo=1.0, hi=4.0)
     linear_solver: str = param("structured", "-", "Newton's linear solve: structured (panel block-tridiagonal "
                                "condensed onto the 10×10 root block) | dense (LU, the reference)",
                                choices=("structured", "dense"))
