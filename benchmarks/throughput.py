@@ -28,10 +28,13 @@ figure is the median of --repeat runs):
    costing more than 3× the shard's median) and the rest. The default is the first
    --mc-n 64 members over --mc-t-end 5 s; the full target-1 run is
    ``--skip scaling,levers,clearance --mc-n 1024 --mc-t-end 120`` (about an hour on 2 cores).
+6. **Compile** — ``benchmarks/compile_time.py`` for --compile-modes: cold (an empty Taichi
+   cache), warm in a new process, and N = 1, 64, 1000 in one process (one compilation for
+   every batch size: the engine has one capacity).
 
 Command:
     python benchmarks/throughput.py [--sizes 256,1024,4096,8192] [--t-sim 0.3] [--repeat 3]
-        [--mc-study FILE] [--mc-n 64] [--mc-t-end 5]
+        [--mc-study FILE] [--mc-n 64] [--mc-t-end 5] [--compile-modes fast]
 """
 from __future__ import annotations
 
@@ -138,8 +141,9 @@ def main(argv=None):
     ap.add_argument("--mc-n", type=int, default=64, help="members of the Monte Carlo section (0: the study's own)")
     ap.add_argument("--mc-t-end", type=float, default=5.0, help="simulated span of the Monte Carlo section "
                     "(0: the study's own) [s]")
+    ap.add_argument("--compile-modes", default="fast", help="compile modes of section 6 (fast,optimized)")
     ap.add_argument("--skip", default="", help="comma-separated sections to skip: "
-                    "scaling,levers,clearance,montecarlo")
+                    "scaling,levers,clearance,montecarlo,compile")
     ap.add_argument("--arch", default="cpu")
     args = ap.parse_args(argv)
     skip = set(filter(None, args.skip.split(",")))
@@ -222,6 +226,13 @@ def main(argv=None):
 
     if "montecarlo" not in skip:
         _monte_carlo(args.mc_study, args.mc_n, args.mc_t_end, args.arch)
+
+    if "compile" not in skip:
+        import sys
+        sys.path.insert(0, str(Path(__file__).parent))
+        import compile_time
+        print(f"\n6. compile ({args.compile_modes}; each row a new process)", flush=True)
+        compile_time.main(["--modes", args.compile_modes, "--sizes", "1,64,1000"])
 
 
 def _monte_carlo(path: str, n: int, t_end: float, arch: str):

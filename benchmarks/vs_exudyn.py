@@ -102,7 +102,7 @@ def main(argv=None):
     for name, h, v, dth, dtip in rows:
         ok = dth <= TARGET_THETA and dtip <= TARGET_TIP
         vs = f"{v / ex_best[2]:14.2f}" if ex_best else f"{'—':>14s}"
-        print(f"{name:46s} {h:7.0e} {v:13.2f} {vs} {dth:12.2e} {dtip:13.2e}{'' if ok else '  (misses the targets)'}")
+        print(f"{name:46s} {h:7.1e} {v:13.2f} {vs} {dth:12.2e} {dtip:13.2e}{'' if ok else '  (misses the targets)'}")
     ti_best = best(f"tisolar, one batch of {args.n}")
     if ex_best and ti_best:
         print(f"each at its largest accurate step: tisolar (h = {ti_best[1]:g} s) {ti_best[2]:.1f} vs Exudyn's pool "
