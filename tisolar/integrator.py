@@ -21,9 +21,9 @@ with h/2; below ``dt_min`` the instance is marked FAILED with a reason and the b
 
 import taichi as ti
 
+from .backend import instance_spread
 from .dims import Dims
 from .enums import FailReason, JointKind, Status, ThermalMode
-from .backend import instance_spread
 from .model import Model
 from .state import State
 from .system.assembly import Assembly
@@ -197,8 +197,8 @@ class GeneralizedAlpha:
     @ti.func
     def on_ladder(self, x, p):
         """The step the controller's proposal x [s] is rounded down to: the largest
-        dt · r^-k ≤ x (k = 0, 1, …; r = integrator.step_ratio), not below dt_min while x is
-        not; x itself for r = 1. Steps on a ladder repeat, and a repeated step reuses the
+        dt · r^-k ≤ x to round-off (k = 0, 1, …; r = integrator.step_ratio), not below dt_min
+        while x is not; x itself for r = 1. Steps on a ladder repeat, and a repeated step reuses the
         factorised iteration matrix (newton_step)."""
         y = x
         r = p.integrator_step_ratio

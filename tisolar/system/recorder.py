@@ -6,10 +6,10 @@ import math
 import numpy as np
 import taichi as ti
 
+from ..backend import instance_spread
 from ..dims import ENVELOPE_CHANNELS, METRIC_NAMES, OUTPUT_INDEX, OUTPUT_NAMES
 from ..enums import JointKind, Status
 from ..kernels.ancf import GAUSS_W, GAUSS_XI, ancf_element_energy, hermite_values
-from ..backend import instance_spread
 from ..kernels.layout import node_base
 from ..kernels.worn import NO_START
 from .part import Part
