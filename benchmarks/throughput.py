@@ -246,12 +246,12 @@ def _monte_carlo(path: str, n: int, t_end: float, arch: str):
     print(f"\n5. Monte Carlo ({Path(path).name}: {n} members of {study.base}, {t_end:g} s, shards of "
           f"{study.chunk_size}; the compile mode is auto's pick for the first shard)")
     t0 = time.perf_counter()
-    summ, phases, shard_walls = [], {"manoeuvre": 0.0, "bursts": 0.0, "rest": 0.0}, []
+    summ, phases = [], {"manoeuvre": 0.0, "bursts": 0.0, "rest": 0.0}
     for first in range(0, n, study.chunk_size):
         ps = params[first:first + study.chunk_size]
         t1 = time.perf_counter()
         res = simulate(ps, t_end=t_end, output_dt=study.output_dt, arch=arch)
-        shard_walls.append(time.perf_counter() - t1)
+        shard_wall = time.perf_counter() - t1
         summ.append(res.summary)
         iv = res.interval_walls
         drive = ps[0].drive
@@ -262,7 +262,7 @@ def _monte_carlo(path: str, n: int, t_end: float, arch: str):
         phases["rest"] += iv.wall[~manoeuvre & ~burst].sum()
         if first == 0:
             compile_s, first_span = res.compile_time, iv.t_start.iloc[0] if len(iv) else t_end
-        print(f"   shard {first // study.chunk_size}: {len(ps)} members, {shard_walls[-1]:.1f} s wall "
+        print(f"   shard {first // study.chunk_size}: {len(ps)} members, {shard_wall:.1f} s wall "
               f"(stepping {res.wall_time:.1f} s)", flush=True)
     wall = time.perf_counter() - t0
     import pandas as pd

@@ -369,7 +369,7 @@ class GeneralizedAlpha:
     def record_segment(self, t_grid: float):
         """The end of a segment, after advance(t_grid): (record(), the channels on the output
         time ``t_grid`` and the envelopes of the interval it closes, (n_active,
-        len(SERIES_NAMES))); call once per output time."""
+        len(SERIES_NAMES)), the number of failed instances); call once per output time."""
         return self.recorder.record_segment(self.n_active, t_grid)
 
     def invariants(self):

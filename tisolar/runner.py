@@ -148,14 +148,13 @@ def simulate(params: "InstanceParams | Sequence[InstanceParams] | pd.DataFrame",
                                  None if sleeve_wear is None else sleeve_wear[start:stop], t0, n * t_end)
         for table in part[:3]:
             table["instance"] += start
+        part[3].insert(0, "chunk", len(parts))
         parts.append(part)
         if start == 0:
             compile_time, wall = ct, w
         else:
             wall += ct + w          # a later chunk compiles nothing: its first segment is run time
         t0 = time.perf_counter()
-    for k, part in enumerate(parts):
-        part[3].insert(0, "chunk", k)
     summary, ts, wear_profiles, intervals = (pd.concat(tables, ignore_index=True) if len(tables) > 1 else tables[0]
                                              for tables in zip(*parts))
     from .provenance import provenance
@@ -219,35 +218,35 @@ def _integrate(eng, times: np.ndarray, progress: bool, t0: float):
     """Initialise, advance segment by segment to each output time and record: the frames
     (n, n_times, n_out), the compile time (set-up and first segment), the wall time and the
     wall time of each later output interval (n_times − 2,) [s]."""
-    from .enums import Status
-    ig, st = eng.integrator, eng.state
+    ig = eng.integrator
     n = eng.model.n_active
     ig.initialize()
     frames, grid = [], []
 
     def record(t_grid):
-        frame, row = ig.record_segment(t_grid)
+        """Keep the segment's frame and grid row; the number of failed instances."""
+        frame, row, failed = ig.record_segment(t_grid)
         frames.append(frame)
         grid.append(row)
+        return failed
 
-    record(times[0])
+    failed = record(times[0])
     # the first segment compiles the stepping kernel; time it apart from the run
     if len(times) > 1:
         ig.advance(times[1])
-        record(times[1])
+        failed = record(times[1])
     compile_time = time.perf_counter() - t0
     prog = Progress(times[-1], n, enabled=progress)
     t1 = time.perf_counter()
     marks = np.empty(max(len(times) - 2, 0))
     for k, tk in enumerate(times[2:]):
         ig.advance(tk)
-        record(tk)
-        if progress:
-            prog.update(tk, int(np.sum(st.status.to_numpy()[:n] == Status.FAILED)))
+        failed = record(tk)
+        prog.update(tk, failed)
         marks[k] = time.perf_counter()
     wall = time.perf_counter() - t1
-    ig.finish()
-    prog.update(times[-1], int(np.sum(st.status.to_numpy()[:n] == Status.FAILED)), force=True)
+    ig.finish()                 # running → finished; the failed ones stay as counted
+    prog.update(times[-1], failed, force=True)
     return np.stack(frames, axis=1), np.stack(grid, axis=1), compile_time, wall, np.diff(marks, prepend=t1)
 
 

@@ -46,13 +46,13 @@ def test_the_segment_frame_is_the_outputs_of_the_current_state():
     eng = get_engine(_batch())
     ig = eng.integrator
     ig.initialize()
-    for k, t in enumerate((0.0, 0.013, 0.05, 0.2, 0.31, 0.6)):
+    for t in (0.0, 0.013, 0.05, 0.2, 0.31, 0.6):
         if t > 0:
             ig.advance(t)
         fresh = ig.record()
-        frame, row = ig.record_segment(t)
+        frame, row, failed = ig.record_segment(t)
         assert np.array_equal(frame, fresh, equal_nan=True), f"frame at t = {t} differs from record()"
-        assert (row[:, 0] == t).all()
+        assert (row[:, 0] == t).all() and failed == 0
     assert (eng.state.status.to_numpy()[:len(_batch())] == Status.RUNNING).all()
 
 
@@ -93,6 +93,9 @@ def test_thermal_non_convergence_is_a_reason():
         eng.integrator.advance(1.0)
         assert _reason(eng) == (Status.FAILED, FailReason.THERMAL_NOT_CONVERGED), thermal_step
         assert eng.state.fail_time.to_numpy()[0] == 0.0
+        # the segment's record counts it (the progress line) and computes its frame afresh
+        frame, _row, failed = eng.integrator.record_segment(1.0)
+        assert failed == 1 and np.array_equal(frame, eng.integrator.record(), equal_nan=True)
 
 
 def test_static_non_convergence_and_non_finite_are_reasons():

@@ -183,19 +183,20 @@ class Recorder(Part):
         return failed
 
     def record_segment(self, n_active: int, t_grid: float):
-        """(frame, grid row) at the end of the segment to ``t_grid``: the frame as
-        :meth:`record` gives it, (n_active, output_count), and the channels on the output time
+        """(frame, grid row, failed) at the end of the segment to ``t_grid``: the frame as
+        :meth:`record` gives it, (n_active, output_count), the channels on the output time
         and the envelopes of the interval it closes, (n_active, output_count + 3)
-        (:data:`tisolar.dims.SERIES_NAMES`). One launch instead of two, and no outputs computed
+        (:data:`tisolar.dims.SERIES_NAMES`), and the number of failed instances. One launch instead of two, and no outputs computed
         again while no instance has failed (a segment of a step or two of a large batch paid
         more for recording than for stepping)."""
         # written straight into arrays of the active rows: copying the capacity-sized field at
         # every output time cost ~0.5 ms, more than a step of a small batch
         frame = np.empty((n_active, _N_OUT))
         grid = np.empty((n_active, _N_OUT + _N_ENV))
-        if self._record_segment(n_active, float(t_grid), frame, grid) > 0:
+        failed = self._record_segment(n_active, float(t_grid), frame, grid)
+        if failed > 0:
             frame = self.record(n_active)
-        return frame, grid
+        return frame, grid, failed
 
     @ti.kernel
     def _record(self, n_active: ti.i32, out: ti.types.ndarray(dtype=ti.f64, ndim=2), spread: ti.i32):
