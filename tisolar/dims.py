@@ -4,7 +4,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 __all__ = ["Dims", "OUTPUT_NAMES", "OUTPUT_INDEX", "METRIC_NAMES", "ENVELOPE_CHANNELS", "PEAK_NAMES",
-           "SERIES_NAMES", "BODY_COORDS", "NODE_COORDS"]
+           "SERIES_NAMES", "BODY_COORDS", "NODE_COORDS", "WORK_NAMES", "CONTACT_WORK_NAMES",
+           "LEDGER_WORK_NAMES"]
 
 BODY_COORDS = 3
 """Coordinates of the rigid body (x, y, θ), first in q."""
@@ -17,6 +18,7 @@ OUTPUT_NAMES = (
     "tip_x", "tip_y", "tip_y_rel", "thermal_curvature", "thermal_axial_strain",
     "T_up_root", "T_low_root", "dT_root", "T_up_mean", "T_low_mean", "dT_mean",
     "contact_force", "friction_force", "pin_dx", "pin_dy", "wear_depth_max",
+    "mechanical_energy", "energy_residual",
 )
 """Per-instance output channels, in the order of the recorder buffer.
 
@@ -28,7 +30,10 @@ temperature channels [K] are the upper/lower face temperatures and their differe
 the root element's column and the means over the elements (``fem`` thermal load only;
 NaN otherwise). Clearance joint [N, m]: normal and friction force, the pin centre relative
 to the sleeve centre in the body frame (Figs 17–18), and the deepest wear of the profile
-(NaN for fixed and ideal joints; `tisolar.runner.CLEARANCE_CHANNELS`).
+(NaN for fixed and ideal joints; `tisolar.runner.CLEARANCE_CHANNELS`). Energy balance [J]
+(``metrics.energy_balance`` only, NaN otherwise; :mod:`tisolar.system.energy`): the mechanical
+energy (kinetic, strain, spring, latch and contact potentials) and its residual against the
+ledger, E(t) − E(0) − ΣW(t) over :data:`WORK_NAMES` but ``normal_work``.
 """
 
 OUTPUT_INDEX = {name: k for k, name in enumerate(OUTPUT_NAMES)}
@@ -48,9 +53,22 @@ SERIES_NAMES = OUTPUT_NAMES + PEAK_NAMES
 METRIC_NAMES = ("body_x", "body_y_rel", "body_theta", "deploy_angle_dev", "spring_torque",
                 "latch_torque", "tip_y_rel", "dT_root", "contact_force",
                 "late_body_theta", "late_body_y_rel", "late_deploy_angle_dev", "late_latch_torque",
-                "late_tip_y_rel", "late_contact_force")
+                "late_tip_y_rel", "late_contact_force", "energy_residual")
 """Running max |·| over every accepted step (not only at output times); the ``late_*`` ones
 only over steps ending at t ≥ ``metrics.late_window_start``."""
+
+CONTACT_WORK_NAMES = ("normal_work", "contact_damping_work", "friction_work")
+"""What a clearance joint accumulates over every accepted step: ∫F_N ds over the slip (the
+Archard integral, N·m; its wear volume is K_W/H times it) and the work of the contact's
+Lankarani–Nikravesh damping and of its friction on the system (≤ 0: dissipated) [J]."""
+
+LEDGER_WORK_NAMES = ("latch_damping_work", "controller_work", "drive_work", "tip_load_work", "thermal_work")
+"""The rest of the energy ledger (``metrics.energy_balance``): the work done on the system by the
+latch's damping, the PD controller, the driving force, the tip load and the time-varying thermal
+load (∂U/∂t at fixed configuration) [J]."""
+
+WORK_NAMES = CONTACT_WORK_NAMES + LEDGER_WORK_NAMES
+"""The per-instance work accumulators (State.work), in order."""
 
 
 @dataclass(frozen=True)

@@ -28,6 +28,7 @@ from .model import Model
 from .state import State
 from .system.assembly import Assembly
 from .system.controller import Controller
+from .system.energy import EnergyLedger
 from .system.hinge import Hinge
 from .system.initial import InitialState
 from .system.joint import MODE_INIT, MODE_STEP, Joint
@@ -66,8 +67,10 @@ class GeneralizedAlpha:
         self.initial = InitialState(*parts)
         self.linear = LinearSystem(*parts)
         self.assembly = Assembly(*parts, joint=self.joint, hinge=self.hinge, controller=self.controller)
+        self.energy = EnergyLedger(*parts, thermal=self.thermal, joint=self.joint, hinge=self.hinge,
+                                   controller=self.controller)
         self.recorder = Recorder(*parts, thermal=self.thermal, joint=self.joint, hinge=self.hinge,
-                                 controller=self.controller)
+                                 controller=self.controller, energy=self.energy)
 
     # ------------------------------------------------------------- kernels
     @ti.kernel
@@ -79,7 +82,11 @@ class GeneralizedAlpha:
 
     @ti.kernel
     def _start_outputs(self, n_active: ti.i32):
+        """The work ledgers and the output history at the current state."""
         for i in range(n_active):
+            if self.model.par[i].joint_kind == JointKind.CLEARANCE:
+                self.joint.start_work(i)
+            self.energy.start(i, self.state.t[i])
             self.recorder.start(i, self.state.t[i])
 
     @ti.kernel
@@ -303,6 +310,7 @@ class GeneralizedAlpha:
                     streak = 0
                 if p.joint_kind == JointKind.CLEARANCE:
                     self.joint.after_step(i, h)
+                self.energy.after_step(i, t, h)
                 o = self.recorder.outputs(i, t)
                 self.recorder.after_step(i, t_old, o)
                 vals = self.recorder.metric_values(i, t, o)

@@ -48,7 +48,7 @@ PLAIN_PATHS = (
     "integrator.dt", "integrator.dt_min", "integrator.newton_tol", "integrator.newton_max_iter",
     "integrator.adaptive", "integrator.error_tol", "integrator.step_ratio", "integrator.linear_solver",
     "integrator.jacobian_reuse",
-    "metrics.late_window_start",
+    "metrics.late_window_start", "metrics.energy_balance",
 )
 """Section fields the kernels read as they are."""
 

@@ -9,7 +9,7 @@ from typing import Iterable, Sequence
 import numpy as np
 import pandas as pd
 
-from .dims import ENVELOPE_CHANNELS, METRIC_NAMES, OUTPUT_NAMES, SERIES_NAMES
+from .dims import CONTACT_WORK_NAMES, ENVELOPE_CHANNELS, METRIC_NAMES, OUTPUT_NAMES, SERIES_NAMES, WORK_NAMES
 from .params.instance import InstanceParams
 from .params.presets import PRESETS, preset
 from .params.table import table_from_instances
@@ -19,6 +19,7 @@ __all__ = ["simulate", "summary_metric_columns", "Progress", "TEMPERATURE_CHANNE
 
 TEMPERATURE_CHANNELS = ("T_up_root", "T_low_root", "dT_root", "T_up_mean", "T_low_mean", "dT_mean")
 CLEARANCE_CHANNELS = ("contact_force", "friction_force", "pin_dx", "pin_dy", "wear_depth_max")
+ENERGY_CHANNELS = ("mechanical_energy", "energy_residual")
 
 
 def summary_metric_columns() -> list[str]:
@@ -27,7 +28,8 @@ def summary_metric_columns() -> list[str]:
              "newton_iterations", "newton_per_step", "jacobian_factorizations"]
             + [f"final_{name}" for name in OUTPUT_NAMES[1:]] + [f"max_abs_{name}" for name in METRIC_NAMES]
             + [f"max_{col}" for col in _TEMPERATURE_MAXIMA]
-            + ["impacts", "slip_distance", "max_wear_depth", "wear_peak_angle_deg"])
+            + ["impacts", "slip_distance", "max_wear_depth", "wear_peak_angle_deg", "wear_volume"]
+            + list(WORK_NAMES))
 
 
 _TEMPERATURE_MAXIMA = ("T_up_root", "T_low_root", "dT_mean")
@@ -39,11 +41,11 @@ def _channel_available(model) -> np.ndarray:
     from .enums import JointKind, ThermalMode
     fem = model.encoded("thermal_load") == ThermalMode.FEM
     clear = model.encoded("joint_kind") == JointKind.CLEARANCE
+    ledger = model.encoded("metrics_energy_balance") == 1
     ok = np.ones((model.n_active, len(OUTPUT_NAMES)), bool)
-    for col in TEMPERATURE_CHANNELS:
-        ok[:, OUTPUT_NAMES.index(col)] = fem
-    for col in CLEARANCE_CHANNELS:
-        ok[:, OUTPUT_NAMES.index(col)] = clear
+    for cols, on in ((TEMPERATURE_CHANNELS, fem), (CLEARANCE_CHANNELS, clear), (ENERGY_CHANNELS, ledger)):
+        for col in cols:
+            ok[:, OUTPUT_NAMES.index(col)] = on
     return ok
 
 
@@ -297,7 +299,7 @@ def _summary(eng, params, labels, rec: np.ndarray, ts: pd.DataFrame, t_end: floa
         summary[f"max_abs_{name}"] = mets[:, k]
     # running maxima of a channel the model lacks are NaN too
     for name, col in (("dT_root", "dT_root"), ("contact_force", "contact_force"),
-                      ("late_contact_force", "contact_force")):
+                      ("late_contact_force", "contact_force"), ("energy_residual", "energy_residual")):
         summary.loc[~available[:, OUTPUT_NAMES.index(col)], f"max_abs_{name}"] = np.nan
     for col in _TEMPERATURE_MAXIMA:
         summary[f"max_{col}"] = ts.groupby("instance")[col].max().reindex(range(n)).to_numpy()
@@ -308,11 +310,28 @@ def _summary(eng, params, labels, rec: np.ndarray, ts: pd.DataFrame, t_end: floa
     summary["slip_distance"] = np.where(clear, st.slip_total.to_numpy()[:n], np.nan)
     summary["max_wear_depth"] = np.where(clear, wear.max(axis=1), np.nan)
     summary["wear_peak_angle_deg"] = np.where(clear & (wear.max(axis=1) > 0), angles[wear.argmax(axis=1)], np.nan)
+    summary["wear_volume"] = np.where(clear, wear_volume(eng.model.sleeve_wear.to_numpy()[:n], wear,
+                                                         np.array([p.joint.sleeve_radius for p in params]),
+                                                         np.array([p.wear.hinge_length for p in params])), np.nan)
+    work = st.work.to_numpy()[:n]
+    ledger = eng.model.encoded("metrics_energy_balance") == 1
+    for k, name in enumerate(WORK_NAMES):
+        on = clear if name in CONTACT_WORK_NAMES else ledger
+        summary[name] = np.where(on, work[:, k], np.nan)
     # the late window never opened: no value rather than a zero
     never = eng.model.encoded("metrics_late_window_start") > t_end
     late_cols = [f"max_abs_{m}" for m in METRIC_NAMES if m.startswith("late_")]
     summary.loc[never, late_cols] = np.nan
     return summary
+
+
+def wear_volume(sleeve: np.ndarray, wear: np.ndarray, sleeve_radius, hinge_length) -> np.ndarray:
+    """Volume of the wear ``wear`` (n, bins) [m] deposited on the sleeve ``sleeve`` (its profile
+    when the run started, n × bins) [m³]: each bin's depth over its arc (R_s + w_k)·Δφ and the
+    hinge length L, as kernels/wear.py deposits it (so it is K_W/H · normal_work to round-off)."""
+    bins = wear.shape[1]
+    r = np.asarray(sleeve_radius, float)[:, None] + sleeve
+    return np.asarray(hinge_length, float) * (2 * np.pi / bins) * np.sum(r * wear, axis=1)
 
 
 def wear_bin_angles_deg(bins: int) -> np.ndarray:

@@ -4,7 +4,7 @@ from __future__ import annotations
 import numpy as np
 import taichi as ti
 
-from .dims import ENVELOPE_CHANNELS, Dims
+from .dims import ENVELOPE_CHANNELS, WORK_NAMES, Dims
 
 __all__ = ["State"]
 
@@ -37,6 +37,12 @@ class State:
         contact_on, contact_vel0: clearance-joint contact flag at the last accepted step and
             the impact velocity δ̇⁻ of eq (55) captured at its onset [m/s].
         impact_count, slip_total: contact onsets and accumulated slip distance [m].
+        work: the work accumulators of :data:`tisolar.dims.WORK_NAMES` (N, len(WORK_NAMES))
+            [N·m = J]: the contact's every accepted step (clearance joints), the ledger's with
+            ``metrics.energy_balance``; power_prev: each term's power at the last accepted
+            step (the trapezoidal rule over the next) [W]; energy_start: the mechanical energy
+            at the start of the run [J]; loads_prev: (ε_T, κ_T) of every element at the last
+            accepted step (the thermal load's work over the next) (N, elem_count, 2).
         streak: accepted steps since the step size was last reduced (fixed-step control) (N,).
         out_last, out_prev, t_prev: the output channels at the last accepted step boundary
             (time t) and at the one before (time t_prev): a recorder interpolates between
@@ -71,6 +77,10 @@ class State:
             "wear": ti.field(f64, shape=(n, dims.wear_bin_count)),
             "contact_on": ti.field(i32, shape=n), "contact_vel0": ti.field(f64, shape=n),
             "impact_count": ti.field(i32, shape=n), "slip_total": ti.field(f64, shape=n),
+            "work": ti.field(f64, shape=(n, len(WORK_NAMES))),
+            "power_prev": ti.field(f64, shape=(n, len(WORK_NAMES))),
+            "energy_start": ti.field(f64, shape=n),
+            "loads_prev": ti.field(f64, shape=(n, dims.elem_count, 2)),
             "streak": ti.field(i32, shape=n),
             "out_last": ti.field(f64, shape=(n, dims.output_count)),
             "out_prev": ti.field(f64, shape=(n, dims.output_count)),

@@ -25,6 +25,8 @@ CHANNEL_UNITS = {
     "pin_dx": ("m", "pin centre − sleeve centre, body x"), "pin_dy": ("m", "pin centre − sleeve centre, body y"),
     "wear_depth_max": ("m", "deepest wear of the sleeve profile"),
     "deploy_angle_dev": ("rad", "deployment angle − π/2"),
+    "mechanical_energy": ("J", "kinetic + strain + spring + latch + contact potential energy"),
+    "energy_residual": ("J", "E(t) − E(0) − work of the non-conservative loads (energy ledger)"),
 }
 """Output channels and metric quantities: (unit, meaning)."""
 
@@ -36,6 +38,15 @@ _FIXED = {
     "jacobian_factorizations": ("-", "iteration matrices factorised"), "impacts": ("-", "contact onsets"),
     "slip_distance": ("m", "accumulated pin–sleeve slip"), "max_wear_depth": ("m", "deepest wear of the sleeve"),
     "wear_peak_angle_deg": ("deg", "angle of the deepest wear, body frame"),
+    "wear_volume": ("m³", "volume of the run's sleeve wear (profile over the arc and the hinge length)"),
+    "normal_work": ("N·m", "∫F_N ds over the slip: the Archard integral (wear volume = K_W/H × it)"),
+    "contact_damping_work": ("J", "work of the contact's Lankarani–Nikravesh damping on the system (≤ 0)"),
+    "friction_work": ("J", "work of the pin–sleeve friction on the system (≤ 0)"),
+    "latch_damping_work": ("J", "work of the latch's damping on the system (energy ledger)"),
+    "controller_work": ("J", "work of the PD controller on the system (energy ledger)"),
+    "drive_work": ("J", "work of the driving force on the system (energy ledger)"),
+    "tip_load_work": ("J", "work of the tip load on the system (energy ledger)"),
+    "thermal_work": ("J", "work of the time-varying thermal load, ∫∂U/∂t dt (energy ledger)"),
     "attitude_max_after_settle": ("rad", "max |body θ| after settle_time"),
     "attitude_rms_after_settle": ("rad", "RMS body θ after settle_time"),
     "settling_time": ("s", "time after which |θ| stays below the threshold"),

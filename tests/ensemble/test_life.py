@@ -22,7 +22,7 @@ def test_quick_life_study_end_to_end(tmp_path):
     s = pd.read_parquet(out / "life_summary.parquet")
     for f in ("life_map.csv", "life_map_wear.png", "life_depth.png", "life_profiles.png", "life_profiles.parquet"):
         assert (out / f).is_file(), f
-    assert (s["life_status"] == "finished").all() and (s["mission_cycles"] == 1e6).all()
+    assert (s["life_status"] == "finished").all() and (s["mission_cycles"] == 1e7).all()
     beta = 0.05                                   # [quick.life] max_update_fraction
     c = s.set_index("instance")["joint.clearance"]
     for i, g in u.groupby("instance"):
@@ -41,7 +41,7 @@ def test_quick_life_study_end_to_end(tmp_path):
     assert np.allclose(last.groupby("instance")["wear_depth"].max().to_numpy(), s["life_wear_depth"].to_numpy())
     back = tisolar.load(out)                      # the folder reads back as the result that wrote it
     pd.testing.assert_frame_equal(back.updates, u)
-    assert back.metadata["life"]["cycles"] == 1e6 and back.wall_time > 0
+    assert back.metadata["life"]["cycles"] == 1e7 and back.wall_time > 0
 
 
 def _synthetic_study(n=3):

@@ -63,9 +63,17 @@ REFERENCE = {
     # unchanged bit for bit; the step_ratio column added. The continuous controller is kept
     # as the case CJ-M+continuous-step, which reproduced the previous table's CJ-M row bit
     # for bit (every column but step_ratio) when this table was made.
-    "commit": "adaptive step on a ladder (issue 12)",
-    "date": "2026-12-16",
-    "why": "the clearance joint's adaptive step rounded down to dt·2^-k so that steps repeat and reuse the factorised matrix",
+    # 2026-12-17: Archard wear with the force law's own (Winkler) pressure, the volume kept
+    # for any strip width (issue 24), and the energy ledger. Every dynamic column of every
+    # case unchanged bit for bit (checked against the previous table before regenerating:
+    # only max_wear_depth, final_wear_depth_max and the wear_depth_max series of the six
+    # clearance cases differ); columns added: metrics.energy_balance, the work accumulators
+    # (normal_work …), wear_volume and the energy channels' final/max columns (NaN with the
+    # ledger off, the default).
+    "commit": "wear volume kept, one contact law; energy ledger (issue 24)",
+    "date": "2026-12-17",
+    "why": "Archard's increment from the Winkler pressure of the LN law, its share per bin integrated so that the "
+           "volume is K_W/H·F_N·s for any strip; summary columns of the contact's work and the energy ledger",
 }
 
 

@@ -9,7 +9,7 @@ import math
 
 import taichi as ti
 
-__all__ = ["deploy_angle", "spring_torque", "smooth_step", "bistop_torque",
+__all__ = ["deploy_angle", "spring_torque", "smooth_step", "bistop_torque", "bistop_elastic",
            "drive_force", "rigid_maneuver"]
 
 
@@ -82,6 +82,25 @@ def bistop_torque(phi: ti.f64, phi_dot: ti.f64, x1: ti.f64, x2: ti.f64, k: ti.f6
             dt_dphi = -k * e * pen ** (e - 1.0) - phi_dot * dc
             dt_dphid = -c
     return t, dt_dphi, dt_dphid
+
+
+@ti.func
+def bistop_elastic(phi: ti.f64, x1: ti.f64, x2: ti.f64, k: ti.f64, e: ti.f64):
+    """The conservative part of the BISTOP torque: K(x1 − φ)^e below x1, −K(φ − x2)^e above x2
+    [N·m], and its potential K·pen^(e+1)/(e + 1) [J] (−dU/dφ is the torque). The rest of
+    :func:`bistop_torque` — the damping and the never-pull clip — is the latch's
+    non-conservative part (the energy ledger, tisolar.system.energy)."""
+    t = 0.0
+    u = 0.0
+    if phi < x1:
+        pen = x1 - phi
+        t = k * pen ** e
+        u = k * pen ** (e + 1.0) / (e + 1.0)
+    elif phi > x2:
+        pen = phi - x2
+        t = -k * pen ** e
+        u = k * pen ** (e + 1.0) / (e + 1.0)
+    return t, u
 
 
 @ti.func

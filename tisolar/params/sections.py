@@ -292,6 +292,8 @@ class MetricsParams(_Section):
     _name = "metrics"
     late_window_start: float = param(60.0, "s", "start of the 'late' window of the late_* maxima "
                                      "(the paper's stable stage after 60 s)", lo=0.0)
+    energy_balance: bool = param(False, "-", "keep the energy ledger: mechanical energy, the work of "
+                                 "every non-conservative load and its residual at every step (docs/validation.md)")
 
 
 SECTION_TYPES = {

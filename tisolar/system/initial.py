@@ -3,6 +3,7 @@ hinge, rigid-body velocities, thermal columns at the initial temperature, counte
 contact memory and wear cleared."""
 import taichi as ti
 
+from ..dims import WORK_NAMES
 from ..enums import FailReason, Status
 from ..kernels.layout import node_base
 from .part import Part
@@ -49,7 +50,7 @@ class InitialState(Part):
 
     @ti.func
     def reset(self, i):
-        """Time, step size, status, counters, metrics, temperatures, contact memory, wear."""
+        """Time, step size, status, counters, metrics, temperatures, contact memory, wear, work."""
         p = self.model.par[i]
         self.state.t[i] = 0.0
         self.state.dt[i] = p.integrator_dt
@@ -78,3 +79,7 @@ class InitialState(Part):
         self.state.contact_vel0[i] = 0.0
         self.state.impact_count[i] = 0
         self.state.slip_total[i] = 0.0
+        for k in ti.static(range(len(WORK_NAMES))):
+            self.state.work[i, k] = 0.0
+            self.state.power_prev[i, k] = 0.0
+        self.state.energy_start[i] = 0.0

@@ -1,18 +1,24 @@
 """The joint between body and panel root: the revolute (ideal) and fixed constraint rows,
 and the clearance joint — Lankarani–Nikravesh contact with modified Coulomb friction
-(eqs 47–58), its tangent, the impact memory and the Archard wear profile (eq 60)."""
+(eqs 47–58), its tangent, the impact memory, the Archard wear profile (eq 60) and the work of
+the contact (∫F_N ds, and what its damping and friction dissipate)."""
 import taichi as ti
 
+from ..dims import WORK_NAMES
 from ..enums import JointKind
 from ..kernels.contact import add_contact_tangent, contact_force_local, contact_frame
-from ..kernels.worn import NO_START
-from ..kernels.wear import archard_increment
+from ..kernels.wear import archard_deposit, strip_half_angle
+from ..kernels.worn import NO_START, profile_value
 from .part import Part
 
 __all__ = ["Joint", "MODE_STEP", "MODE_INIT"]
 
 MODE_STEP = 0   # dynamic / static Newton rows: rhs = −residual
 MODE_INIT = 1   # consistent initial accelerations: unknowns (q̈, λ)
+
+_NORMAL = WORK_NAMES.index("normal_work")
+_DAMP = WORK_NAMES.index("contact_damping_work")
+_FRIC = WORK_NAMES.index("friction_work")
 
 
 @ti.data_oriented
@@ -138,11 +144,52 @@ class Joint(Part):
                     p.joint_friction_v1, ck, cc)
 
     @ti.func
+    def contact_powers(self, i, fn, ft, delta, vt, dd):
+        """Power of the contact force into the system [W], split into the Lankarani–Nikravesh
+        damping, −(F_N − K δⁿ) δ̇, and the friction, F_T v_t (the generalized force's power is
+        −F_N δ̇ + F_T v_t, and −K δⁿ δ̇ is the rate of the contact potential)."""
+        p = self.model.par[i]
+        elastic = 0.0
+        if delta > 0.0:
+            elastic = p.contact_k * delta ** p.joint_contact_exponent
+        return -(fn - elastic) * dd, ft * vt
+
+    @ti.func
+    def contact_curvature(self, i, phi, worn):
+        """κ of the radial overlap g(u) ≈ δ − ½κu² about the contact direction φ (body frame)
+        [m], for the pressure strip (kernels/wear.py): along the ray at φ + u the pin's surface
+        lies at d·u + √(R_p² − (d×u)²) from the sleeve centre and the sleeve's at R_s + w, so
+        κ = a (1 + a/R_p) + w″(φ) with a = d·u(φ) — |d| (1 + |d|/R_p) on a round sleeve."""
+        p = self.model.par[i]
+        off = self.hinge_offset_body(i, 3)          # pin centre, sleeve frame
+        a = off[0] * ti.cos(phi) + off[1] * ti.sin(phi)
+        kappa = a * (1.0 + a / p.joint_pin_radius)
+        if worn == 1:
+            _w, _w1, w2 = profile_value(self.model.sleeve_wear, i, self.n_bins, phi)
+            kappa += w2
+        return kappa
+
+    @ti.func
+    def start_work(self, i):
+        """The contact powers at the initial state, where the first step's trapezoid starts."""
+        x, xd = self.local(i)
+        _, fn, ft, delta, vt, dd, _phi, _arm = self.contact_force(i, x, xd, NO_START)
+        pd, pf = self.contact_powers(i, fn, ft, delta, vt, dd)
+        self.state.power_prev[i, _DAMP] = pd
+        self.state.power_prev[i, _FRIC] = pf
+
+    @ti.func
     def after_step(self, i, h):
-        """Contact memory, impacts, slip and Archard wear after an accepted step of size h."""
+        """Contact memory, impacts, slip, the contact's work and Archard wear after an accepted
+        step of size h."""
         p = self.model.par[i]
         x, xd = self.local(i)
-        _, fn, _, delta, vt, dd, phi, arm = self.contact_force(i, x, xd, NO_START)
+        _, fn, ft, delta, vt, dd, phi, _arm = self.contact_force(i, x, xd, NO_START)
+        pd, pf = self.contact_powers(i, fn, ft, delta, vt, dd)
+        self.state.work[i, _DAMP] += 0.5 * (self.state.power_prev[i, _DAMP] + pd) * h
+        self.state.work[i, _FRIC] += 0.5 * (self.state.power_prev[i, _FRIC] + pf) * h
+        self.state.power_prev[i, _DAMP] = pd
+        self.state.power_prev[i, _FRIC] = pf
         if delta > 0.0:
             if self.state.contact_on[i] == 0:
                 self.state.contact_on[i] = 1
@@ -151,12 +198,16 @@ class Joint(Part):
             slip = ti.abs(vt) * h
             self.state.slip_total[i] += slip
             if fn > 0.0 and slip > 0.0:
-                off = self.hinge_offset_body(i, 3)          # pin centre, sleeve frame
-                ang = ti.atan2(off[1], off[0])
-                if self.model.sleeve_worn[i] == 1:         # a worn sleeve wears where it is touched,
-                    ang = phi                               # with its local radius there
-                archard_increment(self.state.wear, i, self.n_bins, ang, fn, slip, p.wear_k, arm,
-                                  p.joint_pin_radius, p.wear_hinge_length, p.e_star)
+                worn = self.model.sleeve_worn[i]
+                ang = phi
+                if worn == 0:                               # the pin's own direction, sleeve frame
+                    off = self.hinge_offset_body(i, 3)
+                    ang = ti.atan2(off[1], off[0])
+                half = strip_half_angle(delta, self.contact_curvature(i, ang, worn), p.joint_clearance)
+                self.state.work[i, _NORMAL] += fn * slip
+                archard_deposit(self.state.wear, i, self.n_bins, ang, half, fn, slip, p.wear_k,
+                                p.wear_hinge_length, p.joint_contact_exponent - 0.5, p.joint_sleeve_radius,
+                                self.model.sleeve_wear, worn)
         else:
             self.state.contact_on[i] = 0
 

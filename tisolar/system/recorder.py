@@ -9,7 +9,6 @@ import taichi as ti
 from ..backend import instance_spread
 from ..dims import ENVELOPE_CHANNELS, METRIC_NAMES, OUTPUT_INDEX, OUTPUT_NAMES
 from ..enums import JointKind, Status
-from ..kernels.ancf import GAUSS_W, GAUSS_XI, ancf_element_energy, hermite_values
 from ..kernels.layout import node_base
 from ..kernels.worn import NO_START
 from .part import Part
@@ -19,7 +18,7 @@ __all__ = ["Recorder", "METRIC_SOURCES"]
 METRIC_SOURCES = {"body_x": "body_x", "body_y_rel": "body_y_rel", "body_theta": "body_theta",
                   "deploy_angle_dev": "deploy_angle", "spring_torque": "spring_torque",
                   "latch_torque": "latch_torque", "tip_y_rel": "tip_y_rel", "dT_root": "dT_root",
-                  "contact_force": "contact_force"}
+                  "contact_force": "contact_force", "energy_residual": "energy_residual"}
 """Metric (without the ``late_`` prefix) → the output channel it is taken from;
 ``deploy_angle_dev`` is the deployment angle's deviation from π/2."""
 
@@ -43,9 +42,10 @@ _N_ENV = len(ENVELOPE_CHANNELS)
 
 @ti.data_oriented
 class Recorder(Part):
-    def __init__(self, model, state, ws, *, thermal, joint, hinge, controller):
+    def __init__(self, model, state, ws, *, thermal, joint, hinge, controller, energy):
         super().__init__(model, state, ws)
         self.thermal, self.joint, self.hinge, self.controller = thermal, joint, hinge, controller
+        self.energy = energy
         d = self.dims
         self.n_elem, self.n_tn, self.n_bins = d.elem_count, d.thermal_node_count, d.wear_bin_count
 
@@ -105,6 +105,10 @@ class Recorder(Part):
         pin = self.joint.hinge_offset_body(i, 3)   # pin centre relative to the sleeve centre
         o[_O["pin_dx"]] = pin[0]
         o[_O["pin_dy"]] = pin[1]
+        if p.metrics_energy_balance == 1:
+            e = self.energy.mechanical_energy(i)
+            o[_O["mechanical_energy"]] = e
+            o[_O["energy_residual"]] = self.energy.residual(i, e)
         return o
 
     @ti.func
@@ -211,40 +215,10 @@ class Recorder(Part):
     def _invariants(self, n_active: ti.i32):
         """Kinetic energy, strain energy, linear momentum (x, y) and angular momentum (z, about the origin)."""
         for i in range(n_active):
-            p = self.model.par[i]
-            q = ti.static(self.state.q)
-            v = ti.static(self.state.v)
-            kin = 0.5 * (p.body_mass * (v[i, 0] ** 2 + v[i, 1] ** 2) + p.body_inertia * v[i, 2] ** 2)
-            px = p.body_mass * v[i, 0]
-            py = p.body_mass * v[i, 1]
-            lz = p.body_mass * (q[i, 0] * v[i, 1] - q[i, 1] * v[i, 0]) + p.body_inertia * v[i, 2]
-            strain = 0.0
-            l = p.elem_length
+            kin, px, py, lz = self.energy.kinetic_and_momenta(i)
             self.thermal.element_loads(i, self.state.t[i])
-            for e in range(self.n_elem):
-                eps_t = self.ws.elem_load[i, e, 0]
-                kap_t = self.ws.elem_load[i, e, 1]
-                base = node_base(e)
-                ev = ti.Vector.zero(ti.f64, 8)
-                for a in ti.static(range(8)):
-                    ev[a] = q[i, base + a]
-                strain += ancf_element_energy(ev, l, p.ea, p.ei, eps_t, kap_t)
-                gx = ti.Vector(GAUSS_XI)
-                gw = ti.Vector(GAUSS_W)
-                for g in range(5):
-                    sh = hermite_values(gx[g], l)
-                    r = ti.Vector([0.0, 0.0])
-                    rd = ti.Vector([0.0, 0.0])
-                    for k in ti.static(range(4)):
-                        r += sh[k] * ti.Vector([q[i, base + 2 * k], q[i, base + 2 * k + 1]])
-                        rd += sh[k] * ti.Vector([v[i, base + 2 * k], v[i, base + 2 * k + 1]])
-                    w = gw[g] * l * p.rho_a
-                    kin += 0.5 * w * rd.dot(rd)
-                    px += w * rd[0]
-                    py += w * rd[1]
-                    lz += w * (r[0] * rd[1] - r[1] * rd[0])
             self.ws.invariants[i, 0] = kin
-            self.ws.invariants[i, 1] = strain
+            self.ws.invariants[i, 1] = self.energy.strain_energy(i)
             self.ws.invariants[i, 2] = px
             self.ws.invariants[i, 3] = py
             self.ws.invariants[i, 4] = lz

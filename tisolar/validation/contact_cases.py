@@ -7,22 +7,23 @@ import taichi as ti
 
 from ..dims import Dims
 from ..kernels.contact import ln_normal_force
-from ..kernels.wear import archard_increment, hertz_line_contact
+from ..kernels.wear import archard_deposit, strip_half_angle
 from .records import Record
 
 __all__ = ["CONTACT_CASES"]
 
-_imp = _wear = _peak = None   # probe fields, allocated after Taichi starts
+_imp = _wear = _peak = _unworn = None   # probe fields, allocated after Taichi starts
 
 
 def _ensure_fields():
-    global _imp, _wear, _peak
+    global _imp, _wear, _peak, _unworn
     if _imp is None:
         from .. import backend
         backend.init(backend.current_arch() or "cpu")
         _imp = ti.field(ti.f64, shape=4)
         _wear = ti.field(ti.f64, shape=(1, 360))
         _peak = ti.field(ti.f64, shape=2)
+        _unworn = ti.field(ti.f64, shape=(1, 360))
 
 
 @ti.kernel
@@ -80,30 +81,120 @@ def case_ln_restitution(ctx):
 
 
 def case_archard(ctx):
-    # constant load and sliding speed, contact centre on a bin centre: depth = (K_W/H) p₀ v t
+    """Constant load and sliding speed, the contact centred on a bin: the central bin's depth
+    against the closed form of the continuous Winkler pressure (kernels/wear.py), which for the
+    parabola p = p₀(1 − u²/u₀²), p₀ = 3F/(4 L R u₀), averages to p₀(1 − Δφ²/(12 u₀²)) over a bin
+    of width Δφ: h = (K_W/H) s p₀ (1 − Δφ²/(12 u₀²))."""
     _ensure_fields()
     fn, v, t_total, steps = 200.0, 0.02, 10.0, 1000
-    k_w, hard, rs, rp, length = 6e-4, 0.93e9, 0.0102, 0.01, 0.05
-    e_star = 1.0 / ((1 - 0.3 ** 2) / 2.07e11 + (1 - 0.34 ** 2) / 9.6e10)
-    angle = -math.pi + 200.5 * 2 * math.pi / 360
+    k_w, hard, rs, rp, length, k_c = 6e-4, 0.93e9, 0.0102, 0.01, 0.05, 7.39e10
+    c = rs - rp
+    delta = (fn / k_c) ** (1 / 1.5)
+    width = 2 * math.pi / 360
+    angle = -math.pi + 200.5 * width
 
     @ti.kernel
     def run():
         for _ in range(1):
+            half = strip_half_angle(delta, c + delta, c)
             for s in range(steps):
-                archard_increment(_wear, 0, 360, angle, fn, v * t_total / steps, k_w / hard, rs, rp,
-                                  length, e_star)
-        b, p0 = hertz_line_contact(fn, rs, rp, length, e_star)
-        _peak[0] = b
-        _peak[1] = p0
+                archard_deposit(_wear, 0, 360, angle, half, fn, v * t_total / steps, k_w / hard, length, 1.0, rs,
+                                _unworn, 0)
+            _peak[0] = half
     _wear.fill(0.0)
+    _unworn.fill(0.0)
     run()
-    b, p0 = float(_peak[0]), float(_peak[1])
+    u0 = float(_peak[0])
+    p0 = 3 * fn / (4 * length * rs * u0)
     depth = float(_wear.to_numpy()[0].max())
-    return [Record("archard_constant_load", depth, k_w / hard * p0 * v * t_total, 1e-12, "m",
-                   f"Archard h = (K_W/H) p₀ s with the Hertz line-contact peak p₀ = {p0:.4g} Pa "
-                   f"(half-width {b * 1e6:.1f} µm) over s = {v * t_total} m",
+    ref = k_w / hard * p0 * v * t_total * (1 - width ** 2 / (12 * u0 ** 2))
+    return [Record("archard_constant_load", depth, ref, 1e-12, "m",
+                   f"Archard h = (K_W/H) s p̄ with the Winkler pressure of the force law (peak p₀ = {p0:.4g} Pa, "
+                   f"strip half-angle u₀ = √(2δ/|d|) = {math.degrees(u0):.2f}°) averaged over the centre bin, "
+                   f"s = {v * t_total} m",
                    "exact arithmetic up to round-off of 1000 increments")]
+
+
+def case_wear_volume(ctx):
+    """Archard's volume is kept for every strip width: the deposit over the bins equals
+    (K_W/H) F_N s to round-off for loads 0.1 N – 1 kN (the force law's own strip, 1.3–27 bins
+    wide on the paper's joint) and for strips from 0.1 to 20 bins wide at any centre."""
+    _ensure_fields()
+    k_w, hard, rs, length, k_c, bins = 6e-4, 0.93e9, 0.0102, 0.05, 7.39e10, 360
+    c = 2e-4
+    width = 2 * math.pi / bins
+    rng = np.random.default_rng(7)
+    cases = [(f, math.sqrt(2 * (f / k_c) ** (1 / 1.5) / (c + (f / k_c) ** (1 / 1.5)))) for f in np.geomspace(0.1, 1e3, 9)]
+    cases += [(50.0, nb * width / 2) for nb in (0.1, 0.3, 1.0, 2.5, 7.0, 20.0)]
+    worst = 0.0
+    widths = []
+    for fn, half in cases:
+        for centre in (-math.pi + 0.5 * width, rng.uniform(-math.pi, math.pi), math.pi - 1e-9):
+            _wear.fill(0.0)
+            _deposit_once(centre, half, fn, 0.01, k_w / hard, length, rs)
+            vol = length * rs * width * float(_wear.to_numpy()[0].sum())
+            ref = k_w / hard * fn * 0.01
+            worst = max(worst, abs(vol - ref) / ref)
+        widths.append(2 * half / width)
+    ctx["wear_volume"] = (worst, min(widths), max(widths))
+    return [Record("wear_volume_identity", worst, 0.0, 1e-12, "-",
+                   f"max |V − (K_W/H) F_N s| / ((K_W/H) F_N s) over {len(cases)} strips × 3 centres (one on a bin "
+                   f"edge at ±π): loads 0.1 N – 1 kN and strips {min(widths):.2g}–{max(widths):.3g} bins wide",
+                   "the bins' shares telescope: round-off of a sum of ≤ 30 terms")]
+
+
+def winkler_force(delta: float, *, k: float = 7.39e10, rs: float = 0.0102, rp: float = 0.01,
+                  length: float = 0.05) -> tuple[float, float]:
+    """The normal force [N] of a linear Winkler foundation over the exact overlap of a pin (R_p)
+    at eccentricity c + δ in a round sleeve (R_s), and the overlap's half-angle [rad].
+
+    The radial overlap along the ray at ψ from the pin's direction is g(ψ) = e cos ψ +
+    √(R_p² − e² sin²ψ) − R_s; the pressure k′ g over the hinge length L projects onto the
+    normal as F = 2 L R_s k′ ∫₀^ψ₀ g cos ψ dψ, with k′ = 3K √κ₀/(4√2 L R_s), κ₀ = c (1 + c/R_p), the
+    foundation whose small-δ force is K δ^1.5 (kernels/wear.py)."""
+    from scipy.integrate import quad
+    from scipy.optimize import brentq
+    c = rs - rp
+    e = c + delta
+    kp = 3 * k * math.sqrt(c * (1 + c / rp)) / (4 * math.sqrt(2) * length * rs)
+
+    def g(ps):
+        return e * math.cos(ps) + math.sqrt(rp * rp - (e * math.sin(ps)) ** 2) - rs
+    psi0 = brentq(g, 0.0, 1.0, xtol=1e-15)
+    val, _ = quad(lambda ps: g(ps) * math.cos(ps), 0.0, psi0, epsabs=0.0, epsrel=1e-12)
+    return 2 * length * kp * rs * val, psi0
+
+
+def case_winkler_law(ctx):
+    """The force law and the wear pressure are one law: a linear elastic foundation over the
+    exact pin–sleeve overlap gives back eq (55)'s F = K δ^1.5 (the exponent, and the force at
+    1 kN), and the strip half-angle √(2δ/κ) the wear deposit uses is the overlap's own."""
+    k, rs, rp = 7.39e10, 0.0102, 0.01
+    c = rs - rp
+    deltas = np.geomspace((0.1 / k) ** (2 / 3), (100 / k) ** (2 / 3), 20)
+    forces = [winkler_force(d)[0] for d in deltas]
+    slope = float(np.polyfit(np.log(deltas), np.log(forces), 1)[0])
+    d1k = (1e3 / k) ** (2 / 3)
+    f1k, psi0 = winkler_force(d1k)
+    kappa = (c + d1k) * (1 + (c + d1k) / rp)
+    u0 = math.sqrt(2 * d1k / kappa)
+    ctx["winkler"] = dict(slope=slope, force_ratio=f1k / (k * d1k ** 1.5), u0=u0, psi0=psi0)
+    why = "the small-angle expansion's O(δ/c) term: δ/c = 2.8 % at 1 kN"
+    return [Record("winkler_force_exponent", slope, 1.5, 1e-3, "-",
+                   "d ln F/d ln δ of the Winkler foundation over the exact overlap, least squares over 0.1–100 N",
+                   "the exponent falls as 1.5 − δ/(2c): 1.4993 measured; 1e-3 is that term at 100 N"),
+            Record("winkler_force_1kN", f1k, k * d1k ** 1.5, 0.025, "N",
+                   "Winkler force over the exact overlap vs K δ^1.5 at δ = (1 kN/K)^(2/3)",
+                   f"{why} (measured 1.8 %)"),
+            Record("winkler_strip_half_angle_1kN", u0, psi0, 5e-3, "rad",
+                   "√(2δ/κ), κ = |d|(1 + |d|/R_p), against the exact overlap's root at 1 kN",
+                   f"{why} (measured 2.4e-3)")]
+
+
+@ti.kernel
+def _deposit_once(centre: ti.f64, half: ti.f64, fn: ti.f64, slip: ti.f64, kh: ti.f64, length: ti.f64, rs: ti.f64):
+    for _ in range(1):
+        archard_deposit(_wear, 0, 360, centre, half, fn, slip, kh, length, 1.0, rs, _unworn, 0)
 
 
 def case_pin_static(ctx):
@@ -187,6 +278,8 @@ def case_clearance_dt_convergence(ctx):
 CONTACT_CASES = {
     "ln_restitution": case_ln_restitution,
     "archard_constant_load": case_archard,
+    "wear_volume_identity": case_wear_volume,
+    "winkler_law": case_winkler_law,
     "pin_static_penetration": case_pin_static,
     "clearance_zero_limit": case_clearance_zero_limit,
     "clearance_dt_convergence": case_clearance_dt_convergence,

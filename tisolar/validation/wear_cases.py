@@ -7,7 +7,7 @@ import numpy as np
 import taichi as ti
 
 from ..kernels.contact import contact_force_local, contact_frame
-from ..kernels.wear import archard_increment
+from ..kernels.wear import archard_deposit, strip_half_angle
 from ..kernels.worn import NO_START, profile_value
 from .records import Record
 
@@ -172,52 +172,46 @@ def _ensure_cycle_fields(bins):
 
 
 @ti.kernel
-def _rotating_load_cycle(bins: ti.i32, fn: ti.f64, slip_per_bin: ti.f64, k_over_h: ti.f64, rs: ti.f64, rp: ti.f64,
-                         length: ti.f64, e_star: ti.f64):
+def _rotating_load_cycle(bins: ti.i32, fn: ti.f64, slip_per_bin: ti.f64, k_over_h: ti.f64, rs: ti.f64,
+                         length: ti.f64, contact_k: ti.f64, clearance: ti.f64, worn: ti.i32):
     """One cycle of a load F that turns once around the sleeve, slipping s/bins at each bin
-    centre, pressed with the Hertz pressure of the sleeve's local radius R_s + w(φ)."""
+    centre, pressed with the force law's own (Winkler) strip on the sleeve as worn so far."""
     for _ in range(1):
+        delta = (fn / contact_k) ** (1.0 / 1.5)
         for k in range(bins):
             phi = -math.pi + (k + 0.5) * 2.0 * math.pi / bins
             w, _w1, _w2 = profile_value(_geo, 0, bins, phi)
-            archard_increment(_dw, 0, bins, phi, fn, slip_per_bin, k_over_h, rs + w, rp, length, e_star)
+            half = strip_half_angle(delta, clearance + w + delta, clearance + w)
+            archard_deposit(_dw, 0, bins, phi, half, fn, slip_per_bin, k_over_h, length, 1.0, rs, _geo, worn)
 
 
-def archard_rotating_load_depth(cycles, *, fn, slip, k_over_h, rs, rp, length, e_star):
-    """Closed form of the uniform wear depth h(N) under a rotating load: Archard with the
-    conforming Hertz peak pressure p₀(h) = √(F E* (c + h) / (π L R_p (R_s + h))) (the
-    clearance grows with the wear) gives dh/dN = A √((c + h)/(R_s + h)), A = (K/H) s √(F E*/(π L R_p)),
-    so N(h) = [G(c + h) − G(c)]/A with G(u) = √(u (u + R_p)) + R_p ln(√u + √(u + R_p))."""
-    from scipy.optimize import brentq
-    c = rs - rp
-    a = k_over_h * slip * math.sqrt(fn * e_star / (math.pi * length * rp))
-
-    def g(u):
-        return math.sqrt(u * (u + rp)) + rp * math.log(math.sqrt(u) + math.sqrt(u + rp))
-    return brentq(lambda h: (g(c + h) - g(c)) / a - cycles, 0.0, 10 * rs, xtol=1e-18, rtol=1e-14)
+def archard_rotating_load_depth(cycles, *, fn, slip, k_over_h, rs, length):
+    """Closed form of the uniform wear depth h(N) under a rotating load: Archard's volume per
+    cycle, (K/H) F s, spread over the ring's arc 2π (R_s + h) and the hinge length L, gives
+    dh/dN = A/(R_s + h), A = (K/H) F s/(2π L), so h(N) = √(R_s² + 2AN) − R_s."""
+    a = k_over_h * fn * slip / (2 * math.pi * length)
+    return math.sqrt(rs * rs + 2 * a * cycles) - rs
 
 
 def case_life_archard(ctx):
     """(a) Constant load and slip over N cycles: the life loop on a rotating-load duty cycle
-    against Archard's closed form with the growing clearance."""
+    against Archard's closed form on the growing sleeve radius."""
     from ..life import LifeSettings, extrapolate_wear
     bins, fn, slip = 360, 1.0, 0.05
-    k_w, hard, rs, rp, length = 6e-4, 0.93e9, 0.0102, 0.01, 0.05
-    e_star = 1.0 / ((1 - 0.3 ** 2) / 2.07e11 + (1 - 0.34 ** 2) / 9.6e10)
+    k_w, hard, rs, rp, length, k_c = 6e-4, 0.93e9, 0.0102, 0.01, 0.05, 7.39e10
     _ensure_cycle_fields(bins)
     kh = k_w / hard
+    c = rs - rp
 
     def cycle(active, W):
         out = np.zeros_like(W)
         for j in range(len(active)):
             _geo.from_numpy(W[j][None])
             _dw.fill(0.0)
-            _rotating_load_cycle(bins, fn, slip / bins, kh, rs, rp, length, e_star)
+            _rotating_load_cycle(bins, fn, slip / bins, kh, rs, length, k_c, c, int(W[j].max() > 0))
             out[j] = _dw.to_numpy()[0]
         return out, [dict(status="finished")] * len(active)
-    c = rs - rp
-    per_cycle = archard_rotating_load_depth(1.0, fn=fn, slip=slip / bins, k_over_h=kh, rs=rs, rp=rp,
-                                            length=length, e_star=e_star)
+    per_cycle = archard_rotating_load_depth(1.0, fn=fn, slip=slip, k_over_h=kh, rs=rs, length=length)
     cycles = float(round(0.5 * c / per_cycle))              # the sleeve wears half a clearance
     recs = []
     errs = {}
@@ -225,16 +219,15 @@ def case_life_archard(ctx):
         st = extrapolate_wear(cycle, np.array([c]), bins, LifeSettings(cycles=cycles, max_update_fraction=beta,
                                                                         max_updates=1000))
         depth = float(st["W"].max())
-        ref = archard_rotating_load_depth(cycles, fn=fn, slip=slip / bins, k_over_h=kh, rs=rs, rp=rp,
-                                          length=length, e_star=e_star)
+        ref = archard_rotating_load_depth(cycles, fn=fn, slip=slip, k_over_h=kh, rs=rs, length=length)
         errs[beta] = (depth - ref) / ref
         if beta == 0.01:
-            recs.append(Record("life_archard_rotating_load", depth, ref, beta / 4, "m",
+            recs.append(Record("life_archard_rotating_load", depth, ref, beta * c / rs, "m",
                                f"uniform sleeve wear after {cycles:.4g} cycles of a 1 N load turning once per cycle "
-                               f"with {slip} m of slip (depth ½ c): Archard with the local Hertz pressure, whose "
-                               f"clearance grows with the wear, in closed form ({int(st['updates'][0])} updates "
-                               f"of ≤ {beta:.0%} c)",
-                               "explicit Euler in the cycle count: relative error ≈ (β c/2)·d ln ḣ/dh ≤ β/4"))
+                               f"with {slip} m of slip (depth ½ c): Archard's volume on the sleeve's growing "
+                               f"radius, in closed form ({int(st['updates'][0])} updates of ≤ {beta:.0%} c)",
+                               "explicit Euler in the cycle count (updates of Δh ≤ β c in depth): relative error "
+                               "Δh/(2 (R_s + h)) ≈ 9.7e-5 predicted; tolerance β c/R_s, twice that"))
     recs.append(Record("life_archard_first_order", errs[0.01] / errs[0.005], 2.0, 0.05, "-",
                        "ratio of the extrapolation errors at β = 1 % and 0.5 % of c: the scheme is first order",
                        "Euler's error ∝ β; the 5 % allows the O(β²) term"))
