@@ -215,6 +215,11 @@ def plot_sobol(table, path, *, output_label: str) -> Path:
     ax.set_ylim(min(-0.05, float(lows.min()) - 0.05), max(1.05, float(highs.max()) + 0.05))
     ax.axhline(0.0, color="k", lw=0.6)
     ax.axhline(1.0, color="k", lw=0.6, ls=":")
+    if "noise_floor" in table and np.isfinite(table["noise_floor"].to_numpy(float)).any():
+        f = table.iloc[0]
+        ax.axhspan(f["noise_floor_low"], f["noise_floor_high"], color="tab:red", alpha=0.15, lw=0)
+        ax.axhline(f["noise_floor"], color="tab:red", lw=1.0, ls="--",
+                   label=f"noise floor σ²_noise/V ({int(f['noise_pairs'])} replicate pairs, 95 % interval)")
     ax.set_ylabel("Sobol index [-]")
     ax.set_title(f"sensitivity of {output_label} (bars: bootstrap 95 % intervals)", fontsize=9)
     ax.grid(alpha=0.3, axis="y")

@@ -9,13 +9,23 @@ from .files import write_csv, write_parquet
 __all__ = ["write_study_reductions"]
 
 
+def design_rows(summary):
+    """The rows of the study's own design: without its noise-floor replicates (the
+    ``replicate_of`` column, :func:`tisolar.sensitivity.add_noise_replicates`)."""
+    from .params.table import REPLICATE_COLUMN
+    if REPLICATE_COLUMN not in summary.columns:
+        return summary
+    return summary[summary[REPLICATE_COLUMN] < 0]
+
+
 def write_study_reductions(spec, res, out: Path) -> list[Path]:
-    """Maps, Monte Carlo tables and their plots for a finished study."""
+    """Maps, Monte Carlo tables and their plots for a finished study (over the design's own
+    rows; the noise-floor replicates give only the noise floor)."""
     from .plotting import plot_distributions, plot_heatmap, plot_scatter_bands
     from .tables import group_stats, mc_statistics, stability_map, wear_map
     from .units import axis_label
     files = []
-    s = res.summary
+    s = design_rows(res.summary)
     if "wear" in spec.maps:
         m = spec.maps["wear"]
         value = m.get("value", "max_wear_depth")
@@ -51,16 +61,41 @@ def write_study_reductions(spec, res, out: Path) -> list[Path]:
         files.append(write_csv(st, out / "mc_statistics.csv"))
         files.append(plot_distributions(s, cols, out / "mc_distributions.png", thresholds=spec.mc.get("exceed")))
         files += _convergence(s, cols, spec.mc.get("exceed"), out)
+    floors = {}
     if spec.sampled:
         outputs = list(spec.mc.get("columns", [])) or list(spec.sensitivity.get("outputs", []))
+        floors = _noise_floors(res.summary, outputs, out, files)
         files += _rank_measures(s, spec.sampled, outputs, out)
         if not spec.sensitivity:
             # a random sample ([sample]) gives first-order indices as well; a Saltelli
             # design's runs are not one random sample and have their own estimators
-            files += _first_order(s, spec.sampled, outputs, out)
+            files += _first_order(s, spec.sampled, outputs, out, floors)
     if spec.sensitivity:
-        files += _sobol(s, spec.sensitivity, out)
+        files += _sobol(s, spec.sensitivity, out, floors)
     return files
+
+
+def _noise_floors(summary, outputs, out: Path, files: list) -> dict:
+    """σ²_noise/V of every output from the study's replicate pairs (``noise_floor.csv``); {} for
+    a study without replicates."""
+    import pandas as pd
+
+    from .params.table import REPLICATE_COLUMN
+    from .sensitivity import noise_floor
+    if REPLICATE_COLUMN not in summary.columns or not (summary[REPLICATE_COLUMN] >= 0).any():
+        return {}
+    floors = {o: noise_floor(summary, o) for o in outputs}
+    files.append(write_csv(pd.DataFrame([dict(output=o, **f) for o, f in floors.items()]), out / "noise_floor.csv"))
+    return floors
+
+
+def _with_floor(tab, floor: dict | None):
+    """An index table with its output's noise-floor columns (NaN without replicates)."""
+    import numpy as np
+    for k in ("noise_floor", "noise_floor_low", "noise_floor_high"):
+        tab[k] = (floor or {}).get(k, np.nan)
+    tab["noise_pairs"] = int((floor or {}).get("noise_pairs", 0))
+    return tab
 
 
 def _convergence(s, cols, exceed, out: Path) -> list[Path]:
@@ -86,7 +121,7 @@ def _rank_measures(s, inputs, outputs, out: Path) -> list[Path]:
     return [write_csv(tab[["output", "input", "spearman", "prcc", "rows"]], out / "rank_correlations.csv")]
 
 
-def _first_order(s, inputs, outputs, out: Path) -> list[Path]:
+def _first_order(s, inputs, outputs, out: Path, floors: dict) -> list[Path]:
     """First-order Sobol indices of each output from the sample itself (EASI), with plots."""
     import pandas as pd
 
@@ -98,19 +133,21 @@ def _first_order(s, inputs, outputs, out: Path) -> list[Path]:
     files, tabs = [], []
     for o in outputs:
         try:
-            tab = first_order_given_data(ok, inputs, o).assign(output=o)
+            tab = _with_floor(first_order_given_data(ok, inputs, o).assign(output=o), floors.get(o))
         except ValueError:
             continue          # too few finished members (e.g. a --quick run)
         tabs.append(tab)
         files.append(plot_sobol(tab, out / f"first_order_{o}.png", output_label=axis_label(o)))
     if tabs:
         files.insert(0, write_csv(pd.concat(tabs, ignore_index=True)[["output", "input", "S1", "S1_low",
-                                                                        "S1_high", "rows"]],
+                                                                        "S1_high", "rows", "noise_floor",
+                                                                        "noise_floor_low", "noise_floor_high",
+                                                                        "noise_pairs"]],
                                   out / "first_order_indices.csv"))
     return files
 
 
-def _sobol(s, sens: dict, out: Path) -> list[Path]:
+def _sobol(s, sens: dict, out: Path, floors: dict) -> list[Path]:
     """Sobol indices of each output with bootstrap intervals, their plot, and the scatter of
     the output against each input."""
     import pandas as pd
@@ -123,7 +160,7 @@ def _sobol(s, sens: dict, out: Path) -> list[Path]:
     ordered = s.sort_values("instance")
     for o in sens["outputs"]:
         y = ordered[o].where(ordered["status"] == "finished").to_numpy(float)
-        tab = sobol_indices(design, y).assign(output=o)
+        tab = _with_floor(sobol_indices(design, y).assign(output=o), floors.get(o))
         tabs.append(tab)
         files.append(plot_sobol(tab, out / f"sobol_{o}.png", output_label=axis_label(o)))
         files.append(plot_input_scatter(ordered, design.inputs, o, out / f"scatter_{o}.png",

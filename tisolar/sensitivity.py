@@ -4,9 +4,13 @@
 two independent scrambled-Sobol matrices A, B (N × d, as quantiles of the inputs'
 distributions) and, for each input i, A with its column i taken from B (AB_i): N (d + 2)
 runs. First order S_i = mean(f_B (f_ABi − f_A)) / V (Saltelli 2010, eq. b), total order
-S_Ti = mean((f_A − f_ABi)²) / (2V) (Jansen 1999), V the variance of f over A and B;
-intervals by bootstrap over the N rows (resampled jointly, seeded). Tested on the Ishigami
-function against its closed-form indices (tests/unit/test_statistics.py).
+S_Ti = mean((f_A − f_ABi)²) / (2V) (Jansen 1999), V the variance of f over A and B (ddof 0),
+on the output **centred** by its mean over every run of the design, as SALib does: S_i's
+estimator is not shift-invariant, and on the raw output its variance grows as (mean/std)²
+(Ishigami with 1000 added: the spread of S_1 over seeds went from 0.06 to 5.7 at n = 256).
+Intervals by bootstrap over the N rows (resampled jointly, seeded). Tested on Ishigami and
+Sobol's G function against their closed forms and against SALib on the same runs, offset
+included (tests/unit/test_sensitivity.py).
 
 **First-order indices from given data** for any random sample (Monte Carlo, LHS; not a
 grid): S_i = Var(E[Y | X_i]) / Var(Y) by EASI (Plischke 2010, *Reliab. Eng. Syst. Saf.* 95):
@@ -15,12 +19,35 @@ signal whose first M = 6 Fourier harmonics carry the variance of E[Y | X_i]; the
 unskewed for the noise those harmonics pick up, S − λ/(1 − λ)(1 − S) with λ = 2M/n (Tissot &
 Prieur 2012, as SALib's RBD-FAST does). One sample of n runs gives every input's S_i (a
 Saltelli design needs n (d + 2) runs, and its S_i estimator is the noisy one); it cannot
-give total-order indices. Percentile-bootstrap intervals over the rows; tested on the
-Ishigami function (estimates and interval coverage).
+give total-order indices. Intervals: **Ŝ ± z·sd*** with sd* the standard deviation of the
+estimate over bootstrap resamples of the rows (the normal approximation, as SALib reports its
+``conf``), symmetric about the estimate. The plain percentile interval of a weak input sits
+above its estimate: a resample's repeated rows lie side by side in the ordering and add
+low-harmonic power the λ term does not remove (a null input at n = 128: bootstrap mean 0.020
+above the estimate). Coverage of 95 % intervals over 150 samples at n = 128 / 75 at n = 512
+(``python studies/validation/easi_intervals.py``, 76 s): Ishigami x1 96 / 97 %, x2 97 / 99 %,
+x3 (first order 0, interacting) 100 / 100 %, a null input 99 / 100 %, a weak input (S = 0.001)
+99 / 97 %. Rejected on the same cases: BCa (79–87 % on the null, x3 and weak inputs: EASI's
+jackknife is unstable — leaving a point out flips the zig-zag parity of every later point —
+and its bias correction moves a weak input's interval the wrong way) and the percentile
+interval recentred by the bootstrap's bias (59 % / 16 % on a dominant input). No bootstrap
+covers EASI's own bias for a dominant smooth effect: y = 3a² + 0.1b (S_a = 0.99896) gives
+Ŝ_a ≈ 0.996 at n = 256 with intervals of ±0.003; this interval covers it 94 % / 53 % of the
+time, the percentile one never — the zig-zag of a dominant smooth function leaks power beyond
+the M harmonics. Tested in
+tests/unit/test_sensitivity.py.
 
 **Rank measures** for any sample (Monte Carlo, LHS, a grid): Spearman's ρ of output and each
 input, and partial rank correlation coefficients (PRCC: the correlation of the ranks'
 residuals after regressing out the other inputs' ranks).
+
+**The noise floor.** A rattling pin makes the outputs chaotic: members whose inputs differ by
+1e-9 of a tolerance scatter by per cents (docs/clearance.md). That scatter is variance no
+input explains, and it adds σ²_noise/V to every total-order index (and noise to every
+first-order one). :func:`add_noise_replicates` repeats R rows of a design with every sampled
+input moved by 1e-9 of its distribution's standard deviation; :func:`noise_floor` estimates
+σ²_noise/V from the R pairs, Σ d²/(2R) over the design's variance, with a χ²_R interval. An
+index at or below the floor is not an effect the design can show.
 """
 from __future__ import annotations
 
@@ -30,7 +57,10 @@ import numpy as np
 import pandas as pd
 
 __all__ = ["SaltelliDesign", "saltelli_design", "sobol_indices", "first_order_given_data",
-           "rank_correlations"]
+           "rank_correlations", "add_noise_replicates", "noise_floor", "NOISE_STEP"]
+
+NOISE_STEP = 1e-9
+"""The replicates' input change, in standard deviations of each input's distribution."""
 
 
 class SaltelliDesign:
@@ -82,12 +112,17 @@ def saltelli_design(dists: Mapping[str, object], n: int, seed: int) -> SaltelliD
 
 
 def _indices(f_a, f_b, f_ab):
-    var = np.var(np.concatenate([f_a, f_b]), ddof=1)
+    """S_1 (Saltelli 2010) and S_T (Jansen 1999) of each input, on the output centred by its mean
+    over every run (SALib's convention: the same numbers as ``SALib.analyze.sobol`` on the same
+    runs)."""
+    mu = np.mean(np.concatenate([f_a, f_b, f_ab.ravel()]))
+    a, b, ab = f_a - mu, f_b - mu, f_ab - mu
+    var = np.var(np.concatenate([a, b]))
     if not var > 0:
         # a constant output (e.g. no contact yet, no wear): no variance to apportion
         return np.full(len(f_ab), np.nan), np.full(len(f_ab), np.nan)
-    s1 = np.mean(f_b[None, :] * (f_ab - f_a[None, :]), axis=1) / var
-    st = 0.5 * np.mean((f_a[None, :] - f_ab) ** 2, axis=1) / var
+    s1 = np.mean(b[None, :] * (ab - a[None, :]), axis=1) / var
+    st = 0.5 * np.mean((a[None, :] - ab) ** 2, axis=1) / var
     return s1, st
 
 
@@ -118,18 +153,22 @@ def sobol_indices(design: SaltelliDesign, y, *, level: float = 0.95, n_boot: int
                          "rows": n})
 
 
-def _easi(x, y, harmonics: int) -> float:
-    """EASI first-order index of y on x (module docstring)."""
-    n = len(y)
-    ys = y[np.argsort(x, kind="stable")]
-    zigzag = np.concatenate([ys[0::2], ys[1::2][::-1]])
-    var_n = float(np.sum((y - y.mean()) ** 2)) * n     # Parseval: Σ_k |F_k|² over all k
-    if not var_n > 0:
-        return float("nan")
-    power = np.abs(np.fft.rfft(zigzag - zigzag.mean())[1:harmonics + 1]) ** 2
-    s = 2.0 * float(power.sum()) / var_n
+def _easi_batch(x: np.ndarray, y: np.ndarray, harmonics: int) -> np.ndarray:
+    """EASI first-order index (module docstring) of each row's y on its x, (B, n) → (B,)."""
+    n = y.shape[1]
+    ys = np.take_along_axis(y, np.argsort(x, axis=1, kind="stable"), axis=1)
+    zigzag = np.concatenate([ys[:, 0::2], ys[:, 1::2][:, ::-1]], axis=1)
+    var_n = np.sum((y - y.mean(axis=1, keepdims=True)) ** 2, axis=1) * n   # Parseval: Σ_k |F_k|² over all k
+    power = np.abs(np.fft.rfft(zigzag - zigzag.mean(axis=1, keepdims=True), axis=1)[:, 1:harmonics + 1]) ** 2
+    with np.errstate(divide="ignore", invalid="ignore"):
+        s = np.where(var_n > 0, 2.0 * power.sum(axis=1) / var_n, np.nan)
     lam = 2.0 * harmonics / n
     return s - lam / (1.0 - lam) * (1.0 - s)
+
+
+def _easi(x, y, harmonics: int) -> float:
+    """EASI first-order index of y on x (module docstring)."""
+    return float(_easi_batch(np.asarray(x, float)[None], np.asarray(y, float)[None], harmonics)[0])
 
 
 def first_order_given_data(table: pd.DataFrame, inputs: Sequence[str], output: str, *,
@@ -137,7 +176,8 @@ def first_order_given_data(table: pd.DataFrame, inputs: Sequence[str], output: s
                            seed: int = 0) -> pd.DataFrame:
     """First-order Sobol indices of ``output`` from a random sample's rows by EASI (module
     docstring), over the rows where inputs and output are finite: columns ``input, S1,
-    S1_low, S1_high, rows``."""
+    S1_low, S1_high, rows``; the interval is Ŝ ± z·sd* over ``n_boot`` bootstrap resamples
+    (module docstring)."""
     cols = list(inputs) + [output]
     data = table[cols].apply(pd.to_numeric, errors="coerce").dropna()
     n = len(data)
@@ -151,14 +191,15 @@ def first_order_given_data(table: pd.DataFrame, inputs: Sequence[str], output: s
         if len(np.unique(x[:, j])) < n // 2:
             raise ValueError(f"input {k!r} has many tied values: the given-data estimator needs a "
                              "random sample, not a grid")
+    from scipy import stats
     rng = np.random.default_rng(seed)
     boots = rng.integers(0, n, size=(n_boot, n))
-    lo_q, hi_q = 0.5 - level / 2, 0.5 + level / 2
+    z = stats.norm.ppf(0.5 + level / 2)
     rows = []
     for j, k in enumerate(inputs):
-        b = [_easi(x[r, j], y[r], harmonics) for r in boots]
-        rows.append(dict(input=k, S1=_easi(x[:, j], y, harmonics), S1_low=float(np.nanquantile(b, lo_q)),
-                         S1_high=float(np.nanquantile(b, hi_q)), rows=n))
+        est = _easi(x[:, j], y, harmonics)
+        half = z * float(np.nanstd(_easi_batch(x[boots, j], y[boots], harmonics), ddof=1))
+        rows.append(dict(input=k, S1=est, S1_low=est - half, S1_high=est + half, rows=n))
     return pd.DataFrame(rows)
 
 
@@ -180,3 +221,58 @@ def rank_correlations(table: pd.DataFrame, inputs: Sequence[str], output: str) -
         rows.append(dict(input=name, spearman=float(rho), prcc=float(rx @ ry / den) if den > 0 else np.nan,
                          rows=len(data)))
     return pd.DataFrame(rows)
+
+
+def add_noise_replicates(table: pd.DataFrame, dists: Mapping[str, object], count: int, *,
+                         step: float = NOISE_STEP) -> pd.DataFrame:
+    """``table`` with ``count`` replicate rows appended: copies of its first rows with every
+    input of ``dists`` moved by ``step`` of its distribution's spread (half the distance between
+    its 15.9 % and 84.1 % quantiles: the standard deviation of a normal), and the
+    column ``replicate_of`` (:data:`tisolar.params.table.REPLICATE_COLUMN`): the row each
+    repeats, −1 for the table's own rows."""
+    from .params.table import REPLICATE_COLUMN
+    if isinstance(count, bool) or not isinstance(count, int) or count < 0:
+        raise ValueError(f"noise replicates = {count!r} is invalid: a count >= 0 is required")
+    if count > len(table):
+        raise ValueError(f"noise replicates = {count} exceeds the design's {len(table)} rows")
+    out = table.copy()
+    out[REPLICATE_COLUMN] = -1
+    if count == 0:
+        return out
+    rep = table.iloc[:count].copy()
+    for k, d in dists.items():
+        lo, hi = (float(v) for v in np.asarray(d.ppf(np.array([0.15865525, 0.84134475])), float))
+        spread = 0.5 * (hi - lo)
+        rep[k] = rep[k].to_numpy(float) + step * (spread if np.isfinite(spread) and spread > 0 else 1.0)
+    rep[REPLICATE_COLUMN] = np.arange(count)
+    return pd.concat([out, rep], ignore_index=True)
+
+
+def noise_floor(summary: pd.DataFrame, output: str, *, level: float = 0.95) -> dict:
+    """σ²_noise / V of ``output`` from a study's replicate pairs (rows with ``replicate_of`` ≥ 0
+    and the rows they repeat), V its variance over the design's finished rows: ``noise_floor``
+    with ``noise_floor_low``/``noise_floor_high`` (χ² interval over the pairs) and
+    ``noise_pairs``; NaN without pairs or variance."""
+    from scipy import stats
+
+    from .params.table import REPLICATE_COLUMN
+    nan = dict(noise_floor=np.nan, noise_floor_low=np.nan, noise_floor_high=np.nan, noise_pairs=0)
+    if REPLICATE_COLUMN not in summary.columns:
+        return nan
+    ok = summary["status"] == "finished" if "status" in summary.columns else pd.Series(True, summary.index)
+    rep = summary[(summary[REPLICATE_COLUMN] >= 0) & ok]
+    main = summary[(summary[REPLICATE_COLUMN] < 0) & ok]
+    ids = main["instance"] if "instance" in main.columns else pd.Series(main.index, index=main.index)
+    of = dict(zip(ids.astype(int), main[output].to_numpy(float)))
+    d = np.array([float(y) - of[int(j)] for y, j in zip(rep[output], rep[REPLICATE_COLUMN]) if int(j) in of], float)
+    d = d[np.isfinite(d)]
+    values = main[output].to_numpy(float)
+    values = values[np.isfinite(values)]
+    var = float(np.var(values, ddof=1)) if len(values) > 1 else np.nan
+    if len(d) == 0 or not var > 0:
+        return {**nan, "noise_pairs": int(len(d))}
+    ss = float(np.sum(d * d)) / 2.0              # Σd²/2: σ²_noise times a χ²_R variable
+    r = len(d)
+    return dict(noise_floor=ss / r / var,
+                noise_floor_low=ss / stats.chi2.ppf(0.5 + level / 2, r) / var,
+                noise_floor_high=ss / stats.chi2.ppf(0.5 - level / 2, r) / var, noise_pairs=r)

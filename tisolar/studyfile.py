@@ -4,7 +4,9 @@ Top-level keys: ``name, arch, base, t_end, output_dt, chunk_size, seed, settle_t
 attitude_threshold, settle_by, table`` and the tables ``[overrides]``, ``[grid]``,
 ``[sample]`` (``method`` = one of :data:`tisolar.sampling.SAMPLERS`, ``n``,
 ``[sample.dists.<param>]``), ``[sensitivity]`` (``method = "sobol"``, ``n``, ``outputs``,
-``[sensitivity.dists.<param>]``: a Saltelli design), ``[outputs]`` (``timeseries``,
+``[sensitivity.dists.<param>]``: a Saltelli design; both with ``noise_replicates``, the
+replicate pairs of the noise floor, :data:`NOISE_REPLICATES` by default, 0 for none, and none
+for a sample crossed with a grid), ``[outputs]`` (``timeseries``,
 ``timeseries_dt``), ``[maps.wear]``, ``[maps.stability]``, ``[mc]`` (``columns``,
 ``[mc.exceed]``), ``[life]`` (``cycles``, ``max_update_fraction``, ``max_updates``,
 ``smoothing_deg``, map axes ``x``, ``y``: a wear-over-a-mission study, ``tisolar life``,
@@ -25,7 +27,11 @@ from .study import EnsembleStudy
 from .sampling import SAMPLERS, distribution_from_dict, grid
 from .sampling import sample as draw_sample
 
-__all__ = ["StudyFileError", "StudySpec", "load_study"]
+__all__ = ["StudyFileError", "StudySpec", "load_study", "NOISE_REPLICATES"]
+
+NOISE_REPLICATES = 8
+"""Default number of noise-floor replicate pairs of a [sample] or [sensitivity] design
+(tisolar.sensitivity.add_noise_replicates): 8 pairs give σ²_noise to within a factor ~2 (χ²_8)."""
 
 
 class StudyFileError(ValueError):
@@ -35,7 +41,8 @@ class StudyFileError(ValueError):
 _TOP = {"name", "arch", "base", "t_end", "output_dt", "chunk_size", "seed", "settle_time",
         "attitude_threshold", "settle_by", "overrides", "grid", "sample", "table", "sensitivity", "outputs",
         "maps", "mc", "life", "quick"}
-_TABLES = {"sample": {"method", "n", "dists"}, "sensitivity": {"method", "n", "dists", "outputs"},
+_TABLES = {"sample": {"method", "n", "dists", "noise_replicates"},
+           "sensitivity": {"method", "n", "dists", "outputs", "noise_replicates"},
            "outputs": {"timeseries", "timeseries_dt"},
            "maps": {"wear", "stability"}, "mc": {"columns", "exceed"},
            "life": {"cycles", "max_update_fraction", "max_updates", "smoothing_deg", "conformity_margin", "x", "y"}}
@@ -258,7 +265,15 @@ def load_study(path, *, quick: bool = False, limits=None, overrides=None, n: int
                 raise StudyFileError(f"{where}: {e}") from None
         if not dists:
             raise StudyFileError(f"{where} [{label}]: no [{label}.dists.<parameter>] given")
-        rows *= n_s * (len(dists) + 2 if sens else 1)
+        replicates = design_cfg.get("noise_replicates", 0 if grid_axes else NOISE_REPLICATES)
+        if isinstance(replicates, bool) or not isinstance(replicates, int) or replicates < 0:
+            raise StudyFileError(f"{where} [{label}] noise_replicates = {replicates!r} is invalid: an integer "
+                                 ">= 0 is required")
+        if replicates and grid_axes:
+            raise StudyFileError(f"{where} [{label}] noise_replicates: a sample crossed with a [grid] has no index "
+                                 "tables to give a noise floor to; set noise_replicates = 0 or drop the grid")
+        replicates = min(replicates, n_s)
+        rows = rows * n_s * (len(dists) + 2 if sens else 1) + replicates
     elif n is not None:
         raise StudyFileError(f"{where}: --n needs a [sample] or [sensitivity] table")
     if not grid_axes and not design_cfg and file_table is None:
@@ -280,12 +295,15 @@ def load_study(path, *, quick: bool = False, limits=None, overrides=None, n: int
         tables.append(file_table)
     if grid_axes:
         tables.append(grid(grid_axes))
+    if sample or sens:
+        from .sensitivity import add_noise_replicates
     if sample:
-        tables.append(draw_sample(method, dists, n_s, seed))
+        t = draw_sample(method, dists, n_s, seed)
+        tables.append(add_noise_replicates(t, dists, replicates) if replicates else t)
     if sens:
         from .sensitivity import saltelli_design
         design = saltelli_design(dists, n_s, seed)
-        tables.append(design.table[design.inputs].copy())
+        tables.append(add_noise_replicates(design.table[design.inputs], dists, replicates))
     table = tables[0]
     if len(tables) == 2:
         table = tables[0].merge(tables[1], how="cross")

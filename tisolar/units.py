@@ -32,6 +32,7 @@ CHANNEL_UNITS = {
 
 _FIXED = {
     "instance": ("-", "instance number in the batch or study"), "model": ("-", "preset name"),
+    "replicate_of": ("-", "the instance a noise-floor replicate repeats (−1: a member of the design)"),
     "status": ("-", "finished | failed"), "fail_reason": ("-", "why a failed instance stopped"),
     "fail_time": ("s", "time of failure"), "steps": ("-", "accepted steps"), "rejected_steps": ("-", "rejected steps"),
     "newton_iterations": ("-", "Newton iterations"), "newton_per_step": ("-", "Newton iterations per step"),

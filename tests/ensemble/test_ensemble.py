@@ -103,7 +103,7 @@ def test_failures_are_isolated():
 def test_killed_study_resumes_to_the_same_result(tmp_path):
     study = tmp_path / "s.toml"
     study.write_text('name = "resume"\nbase = "IJ-M"\nt_end = 1.5\nchunk_size = 2\nseed = 5\n'
-                     "[sample]\nmethod = 'mc'\nn = 8\n[sample.dists.preload_angle]\n"
+                     "[sample]\nmethod = 'mc'\nn = 8\nnoise_replicates = 0\n[sample.dists.preload_angle]\n"
                      "dist = 'uniform'\nlo = 2.0\nhi = 2.6\n")
     out = tmp_path / "killed"
     proc = subprocess.Popen([sys.executable, "-m", "tisolar.cli", "ensemble", str(study), "--out", str(out),

@@ -30,10 +30,18 @@ def test_quick_sensitivity_study_end_to_end(tmp_path):
     for f in ("sobol_max_abs_contact_force.png", "scatter_max_abs_body_theta.png", "mc_convergence.png"):
         assert (out / f).stat().st_size > 5000
     res = load(out)
-    assert len(res.summary) == 4 * (3 + 2) and (res.summary["status"] == "finished").all()
+    # the design's n (d + 2) runs, then min(8, n) noise-floor replicates of its first rows
+    assert len(res.summary) == 4 * (3 + 2) + 4 and (res.summary["status"] == "finished").all()
+    rep = res.summary["replicate_of"].to_numpy()
+    assert (rep[:20] == -1).all() and list(rep[20:]) == [0, 1, 2, 3]
+    moved = res.summary.loc[20:, "joint.friction_coefficient"].to_numpy() - res.summary.loc[:3, "joint.friction_coefficient"].to_numpy()
+    assert np.all(np.abs(moved) > 0) and np.all(np.abs(moved) < 1e-9)
+    floor = pd.read_csv(out / "noise_floor.csv").set_index("output")
+    assert (floor["noise_pairs"] == 4).all() and (floor["noise_floor"] >= 0).all()
+    assert (sob["noise_floor"] >= 0).all() and (sob["noise_pairs"] == 4).all()
     # the user's columns as given, beside the parameters they set
     design = load_study(ROOT / "studies" / "sensitivity_clearance.toml", quick=True).sensitivity["design"]
-    assert np.array_equal(res.summary["clearance"].to_numpy(), design.table["clearance"].to_numpy())
+    assert np.array_equal(res.summary["clearance"].to_numpy()[:20], design.table["clearance"].to_numpy())
 
 
 def test_table_from_a_file(tmp_path):

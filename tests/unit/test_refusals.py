@@ -83,7 +83,7 @@ STUDY_CASES = [
     ("[grid]\npreload_angel = [1.5]\n", "preload_angel"),
     ("[grid]\nclearance = ['1/0']\n", "division by zero"),
     ("[sample]\nn = 10_000_000\n[sample.dists.clearance]\ndist = 'uniform'\nlo = 1e-4\nhi = 2e-4\n",
-     "10,000,000 instances"),
+     "10,000,008 instances"),            # the sample and its 8 noise-floor replicates
     ("t_end = 1e9\n" + GRID, "GiB of memory per batch"),
     ("nme = 'x'\n" + GRID, "unknown key(s) 'nme'"),
     ("t_end = 1.0\n", "give a [grid], a [sample]"),

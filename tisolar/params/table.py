@@ -10,10 +10,18 @@ from .presets import preset
 if TYPE_CHECKING:
     import pandas as pd
 
-__all__ = ["instances_from_table", "table_from_instances", "MODEL_COLUMN"]
+__all__ = ["instances_from_table", "table_from_instances", "MODEL_COLUMN", "REPLICATE_COLUMN", "NON_PARAMETER_COLUMNS"]
 
 MODEL_COLUMN = "model"
 """Optional column naming a preset per row; other columns override it."""
+
+REPLICATE_COLUMN = "replicate_of"
+"""Optional column: the row a noise-floor replicate repeats with its inputs moved far below
+any tolerance (:func:`tisolar.sensitivity.add_noise_replicates`), −1 for the design's own rows.
+Not a parameter; the summary keeps it, and the reductions leave replicates out of every
+statistic but the noise floor."""
+
+NON_PARAMETER_COLUMNS = (MODEL_COLUMN, REPLICATE_COLUMN)
 
 
 def _value(v):
@@ -38,7 +46,7 @@ def instances_from_table(table: "pd.DataFrame", *, base: InstanceParams | str | 
         base = InstanceParams()
     elif isinstance(base, str):
         base = preset(base)
-    cols = [c for c in table.columns if c != MODEL_COLUMN]
+    cols = [c for c in table.columns if c not in NON_PARAMETER_COLUMNS]
     for c in cols:
         if c in DERIVED_ALIASES:
             continue
