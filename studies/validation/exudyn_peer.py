@@ -31,6 +31,7 @@ LOAD_SHIFT = 0.0   # Exudyn passes the step-end time to the pre-step function (m
 from tisolar.params import InstanceParams
 from tisolar.runner import simulate
 from tisolar.thermal import steady_curvature
+from tisolar.validation.peer_common import bistop
 
 
 def case_params(case: str, t_end: float) -> InstanceParams:
@@ -191,24 +192,6 @@ def run_exudyn(p: InstanceParams, t_end: float, h: float, build: str = "fast"):
     sx, sy = 1.0 + root[:, 3], root[:, 4]
     phi = 0.5 * np.pi + np.arctan2(-np.sin(th) * sx + np.cos(th) * sy, np.cos(th) * sx + np.sin(th) * sy)
     return dict(t=t, tip_x=tip[:, 1], tip_y=tip[:, 2], body_theta=th, deploy_angle=phi, wall=wall)
-
-
-def bistop(phi, phid, lat):
-    """Eqs (2)–(4), same reading as tisolar.kernels.mechanisms.bistop_torque (plain Python)."""
-    def step(x, x0, h0, x1, h1):
-        if x <= x0:
-            return h0
-        if x >= x1:
-            return h1
-        u = (x - x0) / (x1 - x0)
-        return h0 + (h1 - h0) * u * u * (3 - 2 * u)
-    x1, x2, k, e, c, d = (lat.angle_lower, lat.angle_upper, lat.stiffness, lat.exponent, lat.damping,
-                          lat.damping_depth)
-    if phi < x1:
-        return max(k * (x1 - phi) ** e - phid * step(phi, x1 - d, c, x1, 0.0), 0.0)
-    if phi > x2:
-        return min(-k * (phi - x2) ** e - phid * step(phi, x2, 0.0, x2 + d, c), 0.0)
-    return 0.0
 
 
 def compare(case: str, t_end: float, h: float, out: Path) -> dict:
