@@ -17,7 +17,7 @@ OUTPUT_NAMES = (
     "latch_torque", "control_force_x", "control_force_y", "control_torque", "drive_force",
     "tip_x", "tip_y", "tip_y_rel", "thermal_curvature", "thermal_axial_strain",
     "T_up_root", "T_low_root", "dT_root", "T_up_mean", "T_low_mean", "dT_mean",
-    "contact_force", "friction_force", "pin_dx", "pin_dy", "wear_depth_max",
+    "contact_force", "friction_force", "pin_dx", "pin_dy", "wear_depth_max", "impact_count", "normal_work",
     "mechanical_energy", "energy_residual",
 )
 """Per-instance output channels, in the order of the recorder buffer.
@@ -29,8 +29,9 @@ hinge, rotated into the body frame (the panel deflection seen from the body, Fig
 temperature channels [K] are the upper/lower face temperatures and their difference of
 the root element's column and the means over the elements (``fem`` thermal load only;
 NaN otherwise). Clearance joint [N, m]: normal and friction force, the pin centre relative
-to the sleeve centre in the body frame (Figs 17–18), and the deepest wear of the profile
-(NaN for fixed and ideal joints; `tisolar.runner.CLEARANCE_CHANNELS`). Energy balance [J]
+to the sleeve centre in the body frame (Figs 17–18), the deepest wear of the profile, and
+the contact onsets and ∫F_N ds so far (cumulative: a window's impacts and Archard volume are
+differences; NaN for fixed and ideal joints; `tisolar.runner.CLEARANCE_CHANNELS`). Energy balance [J]
 (``metrics.energy_balance`` only, NaN otherwise; :mod:`tisolar.system.energy`): the mechanical
 energy (kinetic, strain, spring, latch and contact potentials) and its residual against the
 ledger, E(t) − E(0) − ΣW(t) over :data:`WORK_NAMES` but ``normal_work``.

@@ -7,7 +7,7 @@ lists its parameter's choices in their declared order (tested in tests/unit/test
 from enum import IntEnum
 
 __all__ = ["JointKind", "ThermalMode", "ReferenceKind", "PenumbraShape", "LinearSolver",
-           "ContactStiffnessModel", "Status", "FailReason"]
+           "ContactStiffnessModel", "ThermalCoupling", "Status", "FailReason"]
 
 
 class JointKind(IntEnum):
@@ -46,6 +46,13 @@ class ContactStiffnessModel(IntEnum):
     """``joint.contact_stiffness_model``."""
     PAPER = 0
     HERTZ = 1
+
+
+class ThermalCoupling(IntEnum):
+    """``thermal.coupling``: the structure reads the thermal loads interpolated over the
+    multirate thermal step, or held at the step's end over the whole step (staggered)."""
+    INTERPOLATED = 0
+    HELD = 1
 
 
 class Status(IntEnum):

@@ -19,7 +19,7 @@ import math
 from typing import Callable, NamedTuple
 
 from .enums import (ContactStiffnessModel, JointKind, LinearSolver, PenumbraShape, ReferenceKind,
-                    ThermalMode)
+                    ThermalCoupling, ThermalMode)
 from .params.instance import InstanceParams
 from .params.sections import SECTION_TYPES
 
@@ -41,7 +41,7 @@ PLAIN_PATHS = (
     "drive.enabled", "drive.force_amplitude", "drive.ramp_time", "drive.hold_end",
     "thermal.load", "thermal.sunrise_time", "thermal.time_constant", "thermal.axial_strain_steady",
     "thermal.penumbra_duration", "thermal.penumbra_shape", "thermal.solar_flux",
-    "thermal.initial_temperature", "thermal.theta", "thermal.step",
+    "thermal.initial_temperature", "thermal.theta", "thermal.step", "thermal.coupling",
     "panel.absorptivity", "panel.emissivity_up", "panel.emissivity_low", "panel.face_thickness",
     "panel.core_thickness", "panel.face_conductivity", "panel.core_conductivity",
     "tip_load.force_x", "tip_load.force_y",
@@ -54,7 +54,7 @@ PLAIN_PATHS = (
 
 ENUMS = {"joint.kind": JointKind, "thermal.load": ThermalMode, "controller.reference": ReferenceKind,
          "thermal.penumbra_shape": PenumbraShape, "integrator.linear_solver": LinearSolver,
-         "joint.contact_stiffness_model": ContactStiffnessModel}
+         "joint.contact_stiffness_model": ContactStiffnessModel, "thermal.coupling": ThermalCoupling}
 """Choice-valued fields → the enum whose member names are their choices, upper-cased."""
 
 

@@ -18,7 +18,8 @@ from .results import SimulationResult
 __all__ = ["simulate", "summary_metric_columns", "Progress", "TEMPERATURE_CHANNELS"]
 
 TEMPERATURE_CHANNELS = ("T_up_root", "T_low_root", "dT_root", "T_up_mean", "T_low_mean", "dT_mean")
-CLEARANCE_CHANNELS = ("contact_force", "friction_force", "pin_dx", "pin_dy", "wear_depth_max")
+CLEARANCE_CHANNELS = ("contact_force", "friction_force", "pin_dx", "pin_dy", "wear_depth_max", "impact_count",
+                      "normal_work")
 ENERGY_CHANNELS = ("mechanical_energy", "energy_residual")
 
 

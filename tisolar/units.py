@@ -24,6 +24,8 @@ CHANNEL_UNITS = {
     "contact_force": ("N", "pin–sleeve normal force F_N"), "friction_force": ("N", "pin–sleeve friction force F_T"),
     "pin_dx": ("m", "pin centre − sleeve centre, body x"), "pin_dy": ("m", "pin centre − sleeve centre, body y"),
     "wear_depth_max": ("m", "deepest wear of the sleeve profile"),
+    "impact_count": ("-", "contact onsets so far"),
+    "normal_work": ("N·m", "∫F_N ds over the slip so far: the Archard integral (wear volume = K_W/H × it)"),
     "deploy_angle_dev": ("rad", "deployment angle − π/2"),
     "mechanical_energy": ("J", "kinetic + strain + spring + latch + contact potential energy"),
     "energy_residual": ("J", "E(t) − E(0) − work of the non-conservative loads (energy ledger)"),

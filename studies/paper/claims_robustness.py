@@ -1,13 +1,19 @@
 """Do the paper's claims depend on the readings it leaves open?
 
-The paper's nine models run under each reading of a loose point of the text (DESIGN §3,
-docs/paper-reproduction.md) — latch stiffness per degree instead of per radian, the hinge at
-the face's corner, the controller on θ only, the contact stiffness from eq. (56), clearance
-0.1 and 0.4 mm, a linear penumbra, a 4 s and a 17 s penumbra. The clearance models (CJ-T,
-CJ-M, CJ-T-M) run as ``--members`` members per reading, a Latin hypercube over the joint's
+The paper's nine models and the two unloaded baselines (IJ-0, CJ-0: the superposition test)
+run under each reading of a loose point of the text (DESIGN §3, docs/paper-reproduction.md)
+— latch stiffness per degree instead of per radian (K only, and K with C_max), the latch
+damping C_max = 1.5 as eq. (2) prints it, the hinge at the face's corner, the controller on θ
+only, the contact stiffness from eq. (56), clearance 0.1 and 0.4 mm, a linear penumbra, a 4 s
+and a 17 s penumbra, the friction ramp's thresholds v0/v1 ×0.1 and ×10, the LN impact-velocity
+floor ×0.1 and ×10, ρ∞ = 0.5 and 1, the thermal load held over each thermal step (a staggered
+coupling) and the sun at 45° (so the deformed panel's incidence enters the flux at first
+order) — and then, as a second stage, the pairwise combinations of the three readings that
+moved the clearance ratios most from the shipped reading. The clearance models (CJ-T, CJ-M,
+CJ-T-M, CJ-0) run as ``--members`` members per reading, a Latin hypercube over the joint's
 friction coefficient (0.10–0.20) and restitution (0.80–0.95) — the tolerances the paper does
-not state and single clearance runs scatter with; the six other models do not depend on them
-and run once per reading. All as one batch.
+not state and single clearance runs scatter with; the seven other models do not depend on them
+and run once per reading. Each stage is one batch.
 
 For every reading and member the claims table of `tisolar paper` is evaluated
 (``claims_by_reading.csv``, ``verdicts.csv``) and the clearance claims as numbers
@@ -32,7 +38,7 @@ import pandas as pd
 
 from tisolar import preset
 from tisolar.files import write_csv
-from tisolar.paper import CLAIM_RATIOS, MODELS, claim_ratios, claims_table
+from tisolar.paper import ALL_MODELS, CLAIM_RATIOS, claim_ratios, claims_table, model_params
 from tisolar.results import SimulationResult
 from tisolar.runner import simulate
 from tisolar.sampling import Uniform, sample
@@ -40,6 +46,9 @@ from tisolar.sampling import Uniform, sample
 READINGS = {
     "as shipped": {},
     "latch K per degree^1.5": {"latch.stiffness": 1e5 * (180 / math.pi) ** 1.5},
+    "latch K and C_max per degree": {"latch.stiffness": 1e5 * (180 / math.pi) ** 1.5,
+                                     "latch.damping": 1e3 * 180 / math.pi},
+    "latch C_max 1.5 (eq. 2 as printed)": {"latch.damping": 1.5},
     "hinge at the face corner": {"body.hinge_y": 0.5},
     "controller on θ only": {"controller.control_x": False, "controller.control_y": False},
     "contact K from eq. (56)": {"joint.contact_stiffness_model": "hertz"},
@@ -48,8 +57,19 @@ READINGS = {
     "linear penumbra": {"thermal.penumbra_shape": "linear"},
     "penumbra 4 s": {"thermal.penumbra_duration": 4.0},
     "penumbra 17 s": {"thermal.penumbra_duration": 17.0},
+    "friction v0/v1 ×0.1": {"joint.friction_v0": 1e-5, "joint.friction_v1": 1e-4},
+    "friction v0/v1 ×10": {"joint.friction_v0": 1e-3, "joint.friction_v1": 1e-2},
+    "impact-velocity floor ×0.1": {"joint.min_impact_velocity": 1e-5},
+    "impact-velocity floor ×10": {"joint.min_impact_velocity": 1e-3},
+    "ρ∞ = 0.5": {"integrator.rho_inf": 0.5},
+    "ρ∞ = 1": {"integrator.rho_inf": 1.0},
+    "thermal load held (staggered)": {"thermal.coupling": "held"},
+    "sun at 45°": {"thermal.sun_angle": math.pi / 4},
 }
-CLEARANCE_MODELS = ("CJ-T", "CJ-M", "CJ-T-M")
+CLEARANCE_MODELS = ("CJ-T", "CJ-M", "CJ-T-M", "CJ-0")
+MOVED = ("late_force_CJTM_over_CJM", "wear_CJTM_over_CJM", "late_wear_CJTM_over_CJM", "superposition_CJ",
+         "late_theta_CJTM_over_IJTM", "late_impact_rate_CJTM_over_CJM")
+"""The clearance ratios a reading's movement is measured on (second stage)."""
 MEMBER_DISTS = {"joint.friction_coefficient": Uniform(0.10, 0.20), "joint.restitution": Uniform(0.80, 0.95)}
 
 
@@ -65,15 +85,15 @@ def ratio_interval(values, level: float = 0.95):
     if len(v) == 0:
         return math.nan, math.nan, math.nan
     lv = np.log(v)
-    m = float(np.exp(lv.mean()))
+    m = float(np.clip(np.exp(lv.mean()), v.min(), v.max()))    # the mean lies within them; round-off aside
     if len(v) < 2:
         return m, math.nan, math.nan
     half = stats.t.ppf(0.5 + level / 2, len(v) - 1) * lv.std(ddof=1) / math.sqrt(len(v))
-    return m, float(np.exp(lv.mean() - half)), float(np.exp(lv.mean() + half))
+    return m, min(m, float(np.exp(lv.mean() - half))), max(m, float(np.exp(lv.mean() + half)))
 
 
 def _sub_result(res, ids):
-    """The nine instances ``ids`` (in MODELS order) as a result of their own, numbered 0–8."""
+    """The instances ``ids`` (in ALL_MODELS order) as a result of their own, numbered from 0."""
     renum = {old: new for new, old in enumerate(ids)}
     summ = res.summary[res.summary["instance"].isin(ids)].copy()
     summ["instance"] = summ["instance"].map(renum)
@@ -138,25 +158,16 @@ def plot_ratios(table: pd.DataFrame, path: Path) -> Path:
     return save(fig, path)
 
 
-def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--out", default="out/claims_robustness")
-    ap.add_argument("--t-end", type=float, default=120.0)
-    ap.add_argument("--members", type=int, default=8, help="clearance-model members per reading")
-    ap.add_argument("--quick", action="store_true", help="two readings, two members, 5 s (a smoke run)")
-    args = ap.parse_args(argv)
-    if args.members < 1:
-        ap.error("--members must be >= 1")
-    readings = dict(list(READINGS.items())[:2]) if args.quick else READINGS
-    t_end = 5.0 if args.quick else args.t_end
-    members = member_table(2 if args.quick else args.members)
+def run_readings(readings: dict, members: pd.DataFrame, t_end: float):
+    """One batch of every model under every reading: (claims table, ratios by member, wall [s],
+    compile [s], instances)."""
     params, names, index = [], [], {}
     for r, over in readings.items():
-        for model in MODELS:
+        for model in ALL_MODELS:
             for k in (range(len(members)) if model in CLEARANCE_MODELS else [None]):
                 mo = {} if k is None else {c: float(members.loc[k, c]) for c in members.columns}
                 index[(r, model, k)] = len(params)
-                params.append(preset(model, {**over, **mo}))
+                params.append(model_params(model, {**over, **mo}))
                 names.append(model)
     t0 = time.perf_counter()
     res = simulate(params, t_end=t_end, output_dt=0.02, progress=True, names=names)
@@ -164,7 +175,7 @@ def main(argv=None) -> int:
     claims_rows, ratio_rows = [], []
     for reading in readings:
         for k in range(len(members)):
-            ids = [index[(reading, m, k if m in CLEARANCE_MODELS else None)] for m in MODELS]
+            ids = [index[(reading, m, k if m in CLEARANCE_MODELS else None)] for m in ALL_MODELS]
             sub = _sub_result(res, ids)
             member = ", ".join(f"{c.split('.')[-1]} {members.loc[k, c]:.3f}" for c in members.columns)
             claims = claims_table(sub, t_end)
@@ -174,20 +185,51 @@ def main(argv=None) -> int:
             for name, v in claim_ratios(sub, t_end).items():
                 if name in CLAIM_RATIOS:
                     ratio_rows.append(dict(reading=reading, member=member, ratio=name, value=v))
-    table = pd.concat(claims_rows, ignore_index=True)
+    return pd.concat(claims_rows, ignore_index=True), pd.DataFrame(ratio_rows), wall, res.compile_time, len(params)
+
+
+def most_moving(ratios: pd.DataFrame, count: int = 3) -> list[str]:
+    """The readings whose geometric means move the clearance ratios (:data:`MOVED`) most from the
+    shipped reading: mean |log10(reading / as shipped)| over the ratios both have."""
+    t = ratios[ratios["ratio"].isin(MOVED)].pivot_table(index="reading", columns="ratio", values="geo_mean")
+    base = t.loc["as shipped"]
+    moved = (np.log10(t / base)).abs().mean(axis=1).drop("as shipped", errors="ignore")
+    return list(moved.sort_values(ascending=False).index[:count])
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--out", default="out/claims_robustness")
+    ap.add_argument("--t-end", type=float, default=120.0)
+    ap.add_argument("--members", type=int, default=8, help="clearance-model members per reading")
+    ap.add_argument("--quick", action="store_true", help="three readings, two members, 5 s (a smoke run)")
+    args = ap.parse_args(argv)
+    if args.members < 1:
+        ap.error("--members must be >= 1")
+    readings = dict(list(READINGS.items())[:3]) if args.quick else READINGS
+    t_end = 5.0 if args.quick else args.t_end
+    members = member_table(2 if args.quick else args.members)
+    table, by_member, wall, compile_s, count = run_readings(readings, members, t_end)
+    ratios = summarise(by_member)
+    top = most_moving(ratios, 2 if args.quick else 3)
+    pairs = {f"{a} + {b}": {**READINGS[a], **READINGS[b]} for i, a in enumerate(top) for b in top[i + 1:]}
+    if pairs:
+        t2, m2, w2, c2, n2 = run_readings(pairs, members, t_end)
+        table, by_member = pd.concat([table, t2], ignore_index=True), pd.concat([by_member, m2], ignore_index=True)
+        wall, compile_s, count = wall + w2, compile_s + c2, count + n2
+        ratios = summarise(by_member)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     write_csv(table, out / "claims_by_reading.csv")
-    by_member = pd.DataFrame(ratio_rows)
     write_csv(by_member, out / "claim_ratios_by_member.csv")
-    ratios = summarise(by_member)
     write_csv(ratios, out / "claim_ratios.csv")
     plot_ratios(ratios, out / "claim_ratios.png")
     verdicts = table.pivot_table(index="claim", columns="reading", values="verdict",
                                  aggfunc=lambda v: " / ".join(x.split(" ")[0] for x in v))
     write_csv(verdicts.reset_index(), out / "verdicts.csv")
-    print(f"{len(params)} instances ({len(readings)} readings, {len(members)} members of the clearance models), "
-          f"t_end {t_end:g} s: wall {wall:.1f} s (+ compile {res.compile_time:.1f} s); {out / 'claim_ratios.csv'}")
+    print(f"{count} instances ({len(readings)} readings + {len(pairs)} pairs of {top}, {len(members)} members of "
+          f"the clearance models), t_end {t_end:g} s: wall {wall:.1f} s (+ compile {compile_s:.1f} s); "
+          f"{out / 'claim_ratios.csv'}")
     with pd.option_context("display.width", 200, "display.max_columns", 20):
         print(ratios[["reading", "ratio", "members", "geo_mean", "low", "high", "paper", "reaches_paper"]]
               .to_string(index=False))

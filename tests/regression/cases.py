@@ -70,6 +70,8 @@ REFERENCE = {
     # clearance cases differ); columns added: metrics.energy_balance, the work accumulators
     # (normal_work …), wear_volume and the energy channels' final/max columns (NaN with the
     # ledger off, the default).
+    # Then: the cumulative channels impact_count and normal_work, and the parameter
+    # thermal.coupling (issue 25): columns added, every other column unchanged bit for bit.
     "commit": "wear volume kept, one contact law; energy ledger (issue 24)",
     "date": "2026-12-17",
     "why": "Archard's increment from the Winkler pressure of the LN law, its share per bin integrated so that the "

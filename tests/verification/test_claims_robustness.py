@@ -16,15 +16,20 @@ def test_claims_robustness_quick(tmp_path):
     spec.loader.exec_module(mod)
     assert mod.main(["--quick", "--out", str(tmp_path)]) == 0
     t = pd.read_csv(tmp_path / "claims_by_reading.csv")
-    readings = list(mod.READINGS)[:2]
-    assert set(t["reading"]) == set(readings) and t["member"].nunique() == 2
+    singles = list(mod.READINGS)[:3]
+    # the three readings, then the pair of the two that moved the clearance ratios most
+    pairs = sorted(set(t["reading"]) - set(singles))
+    assert set(singles) <= set(t["reading"]) and len(pairs) == 1 and " + " in pairs[0]
+    assert all(p in singles for p in pairs[0].split(" + ")) and "as shipped" not in pairs[0]
+    readings = singles + pairs
+    assert t["member"].nunique() == 2
     per_group = t.groupby(["reading", "member"]).size()
-    assert len(per_group) == 4 and per_group.nunique() == 1 and per_group.iloc[0] >= 10
+    assert len(per_group) == 8 and per_group.nunique() == 1 and per_group.iloc[0] >= 10
     r = pd.read_csv(tmp_path / "claim_ratios.csv")
-    # before 60 s: the whole-run ratios only
+    # before 60 s and before CJ-T's sunrise: the whole-run ratios only
     assert set(r["ratio"]) == {"peak_force_CJM_over_CJT", "wear_CJTM_over_CJM", "superposition_IJ",
-                               "superposition_CJ_over_IJ"}
-    assert len(r) == 2 * 4 and (r["members"] == 2).all()
+                               "superposition_CJ", "superposition_panel_IJ", "superposition_panel_CJ"}
+    assert len(r) == 4 * 6 and (r["members"] == 2).all()
     assert ((r["low"] <= r["geo_mean"]) & (r["geo_mean"] <= r["high"])).all()
     assert ((r["min"] <= r["geo_mean"]) & (r["geo_mean"] <= r["max"])).all()
     # the six joint-independent models are shared by the members: their ratio has no spread

@@ -247,6 +247,10 @@ class ThermalParams(_Section):
     theta: float = param(0.5, "-", "θ of the time integration (0.5: Crank–Nicolson, 1: backward Euler)", lo=0.5, hi=1.0)
     step: float = param(0.01, "s", "the columns' own step (multirate, the loads interpolated between its ends); "
                         "0: advanced with every mechanical step (single-rate reference)", lo=0.0, hi=10.0)
+    coupling: str = param("interpolated", "-", "how the structure reads the loads of a multirate thermal step: "
+                          "interpolated between its ends | held at its end over the whole step (a staggered "
+                          "scheme, one reading of the paper's 'interactive' solution)",
+                          choices=("interpolated", "held"))
     time_constant: float = param(15.0, "s", "time constant τ of the prescribed curvature history", lo=0.0, lo_open=True)
     curvature_steady: float | None = param(None, "1/m", "prescribed steady thermal curvature κ_ss (None: closed form)", lo=-10.0, hi=10.0)
     axial_strain_steady: float = param(0.0, "-", "prescribed steady thermal axial strain ε_T,ss", lo=-0.1, hi=0.1)

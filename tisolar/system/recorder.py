@@ -7,7 +7,7 @@ import numpy as np
 import taichi as ti
 
 from ..backend import instance_spread
-from ..dims import ENVELOPE_CHANNELS, METRIC_NAMES, OUTPUT_INDEX, OUTPUT_NAMES
+from ..dims import ENVELOPE_CHANNELS, METRIC_NAMES, OUTPUT_INDEX, OUTPUT_NAMES, WORK_NAMES
 from ..enums import JointKind, Status
 from ..kernels.layout import node_base
 from ..kernels.worn import NO_START
@@ -37,6 +37,7 @@ _O = OUTPUT_INDEX
 _N_OUT = len(OUTPUT_NAMES)
 _N_METRICS = len(METRIC_NAMES)
 _ENV = tuple(OUTPUT_INDEX[c] for c in ENVELOPE_CHANNELS)
+_NORMAL_WORK = WORK_NAMES.index("normal_work")
 _N_ENV = len(ENVELOPE_CHANNELS)
 
 
@@ -102,6 +103,8 @@ class Recorder(Part):
             o[_O["contact_force"]] = fn
             o[_O["friction_force"]] = ft
             o[_O["wear_depth_max"]] = wmax
+            o[_O["impact_count"]] = ti.cast(self.state.impact_count[i], ti.f64)
+            o[_O["normal_work"]] = self.state.work[i, _NORMAL_WORK]
         pin = self.joint.hinge_offset_body(i, 3)   # pin centre relative to the sleeve centre
         o[_O["pin_dx"]] = pin[0]
         o[_O["pin_dy"]] = pin[1]

@@ -3,7 +3,7 @@ loads (ε_T, κ_T) it gives the structure (eqs 15, 32; docs/thermal.md)."""
 import taichi as ti
 
 from ..constants import STEFAN_BOLTZMANN
-from ..enums import PenumbraShape, ThermalMode
+from ..enums import PenumbraShape, ThermalCoupling, ThermalMode
 from ..kernels.ancf import hermite_d1
 from ..kernels.layout import node_base
 from ..kernels.thermal import solar_flux, thomas_solve_inplace
@@ -68,14 +68,16 @@ class ThermalColumns(Part):
     @ti.func
     def window_weight(self, i, t):
         """Where t lies in the multirate thermal window, w ∈ [0, 1] (t_a → 0, t_b → 1), and
-        whether the window is open (t_b > t_a); an empty window reads ``temp`` directly."""
+        whether the window is open (t_b > t_a); an empty window reads ``temp`` directly. With
+        ``thermal.coupling = "held"`` w = 1 over the whole window: the step's end loads, held."""
         t_a = self.state.thermal_window[i, 0]
         t_b = self.state.thermal_window[i, 1]
         w = 1.0
         is_open = 0
         if t_b > t_a:
             is_open = 1
-            w = ti.min(1.0, ti.max(0.0, (t - t_a) / (t_b - t_a)))
+            if self.model.par[i].thermal_coupling == ThermalCoupling.INTERPOLATED:
+                w = ti.min(1.0, ti.max(0.0, (t - t_a) / (t_b - t_a)))
         return w, is_open
 
     @ti.func
