@@ -6,6 +6,13 @@ Shows: trajectories of two cases overlaid and their maximum differences.
   B. free spacecraft, ideal revolute joint + torsional spring (preload 0.75π) + BISTOP latch +
      PD controller on x, y, θ + the same thermal curvature (Model III / IJ-T with a sharper
      sunrise so that the latch is hit within the run).
+  C. the clearance joint: CJ-M (manoeuvre, spring, latch, PD controller, Lankarani–Nikravesh
+     contact with modified Coulomb friction), Exudyn's clearance joint built from its own items
+     (tisolar.validation.peer_clearance): the deterministic phase (0–3 s, h = 2.5e-5 s: first
+     contacts, impact peaks, pin path, slip, ∫F_N ds) and, with ``--stats``, the statistics of
+     the chaotic phase over members (0–6 s, h = 5e-5 s: impacts, slip and ∫F_N ds per second,
+     peak force, the per-millisecond force envelope), tisolar as one batch, Exudyn member by
+     member.
 Exudyn models the body with ObjectRigidBody2D, the panel with 8 ObjectANCFCable2D elements,
 the hinge with ObjectJointRevolute2D, the controller with coordinate spring-dampers and the
 spring + latch torque in one ObjectConnectorTorsionalSpringDamper with a torque user function
@@ -13,7 +20,7 @@ spring + latch torque in one ObjectConnectorTorsionalSpringDamper with a torque 
 same trajectories, tested); its generalized-α solver runs with the same h and ρ∞.
 
 Command:
-    pip install -e ".[peer]" && python studies/validation/exudyn_peer.py --out out/peer
+    pip install -e ".[peer]" && python studies/validation/exudyn_peer.py --out out/peer [--stats]
 """
 from __future__ import annotations
 
@@ -226,18 +233,124 @@ def compare(case: str, t_end: float, h: float, out: Path) -> dict:
     return res
 
 
+def compare_clearance(out: Path, t_end: float = 3.0, h: float = 2.5e-5) -> dict:
+    """Case C, deterministic phase: both codes on one CJ-M instance; figure peer_case_C.png."""
+    from tisolar.validation.peer_clearance import compare_deterministic
+    r = compare_deterministic(t_end, h)
+    d, ex, s = r["tisolar"], r["exudyn"], r["summary"]
+    t = r["t"]
+    res = {"case": "C", "t_end": t_end, "h": h, "tisolar_wall_s": r["tisolar_wall"], "exudyn_wall_s": ex["wall"],
+           "first_contact_tisolar": r["impacts_tisolar"][0][0], "first_contact_exudyn": r["impacts_exudyn"][0][0],
+           "first_impacts_tisolar": r["impacts_tisolar"], "first_impacts_exudyn": r["impacts_exudyn"],
+           "impacts_tisolar": int(s["impacts"]), "impacts_exudyn": int(ex["impacts"]),
+           "slip_tisolar": float(s["slip_distance"]), "slip_exudyn": float(ex["slip"]),
+           "normal_work_tisolar": float(s["normal_work"]), "normal_work_exudyn": float(ex["normal_work"]),
+           "max_pin_diff_by_t": {f"{x:g}": float(r["pin_diff"][t <= x + 1e-12].max())
+                                 for x in (0.1, 0.2, 0.5, 1.0, 2.0, 3.0) if x <= t_end + 1e-12},
+           "body_theta_end": [float(d["body_theta"].iloc[-1]), float(ex["body_theta"][-1])]}
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, axes = plt.subplots(1, 3, figsize=(14, 3.8))
+    c = r["params"].joint.clearance
+    th = np.linspace(0, 2 * np.pi, 200)
+    axes[0].plot(c * 1e3 * np.cos(th), c * 1e3 * np.sin(th), "k:", lw=0.6)
+    axes[0].plot(d["pin_dx"] * 1e3, d["pin_dy"] * 1e3, lw=1.6, label="tisolar")
+    axes[0].plot(ex["pin_dx"] * 1e3, ex["pin_dy"] * 1e3, "--", lw=0.9, label="Exudyn 1.13")
+    axes[0].set_aspect("equal")
+    axes[0].set_xlabel("pin − sleeve, body x [mm]")
+    axes[0].set_ylabel("body y [mm]")
+    axes[0].legend(fontsize=8)
+    win = (t >= 0.08) & (t <= 0.2)
+    axes[1].plot(t[win], d["peak_contact_force"].to_numpy()[win], lw=1.6, label="tisolar")
+    we = (ex["step_t"] >= 0.08) & (ex["step_t"] <= 0.2)
+    axes[1].plot(ex["step_t"][we], ex["step_fn"][we], "--", lw=0.9, label="Exudyn 1.13")
+    axes[1].set_xlabel("t [s]")
+    axes[1].set_ylabel("normal force F_N, every step [N]")
+    axes[1].legend(fontsize=8)
+    axes[2].semilogy(t, np.maximum(r["pin_diff"], 1e-16))
+    axes[2].set_xlabel("t [s]")
+    axes[2].set_ylabel("|pin path tisolar − Exudyn| [m]")
+    for a in axes:
+        a.grid(alpha=0.3)
+    fig.suptitle(f"case C: clearance joint (CJ-M), both codes at h = {h:g} s")
+    fig.tight_layout()
+    fig.savefig(out / "peer_case_C.png", dpi=110)
+    plt.close(fig)
+    return res
+
+
+def clearance_statistics(out: Path, members: int = 8, t_end: float = 6.0, h: float = 5e-5, runs=None) -> dict:
+    """Case C, chaotic phase: per-member statistics in both codes, their means with Student-t
+    intervals and a Welch test of each difference; figure peer_case_C_statistics.png. ``runs``:
+    the result of tisolar.validation.peer_clearance.compare_statistics with these arguments,
+    if already computed."""
+    from scipy import stats
+
+    from tisolar.validation.peer_clearance import STAT_METRICS, compare_statistics
+    r = runs if runs is not None else compare_statistics(members, t_end, h)
+    rows = {}
+    for k in STAT_METRICS:
+        a = np.array([m[k] for m in r["tisolar"]], float)
+        b = np.array([m[k] for m in r["exudyn"]], float)
+        welch = stats.ttest_ind(a, b, equal_var=False)
+        tq = stats.t.ppf(0.975, members - 1)
+        rows[k] = dict(tisolar_mean=a.mean(), tisolar_half=tq * a.std(ddof=1) / np.sqrt(members),
+                       exudyn_mean=b.mean(), exudyn_half=tq * b.std(ddof=1) / np.sqrt(members),
+                       tisolar_members=a.tolist(), exudyn_members=b.tolist(), welch_p=float(welch.pvalue))
+    env_o, env_e = r["envelopes"]
+    ks = stats.ks_2samp(env_o[env_o > 0], env_e[env_e > 0])
+    res = {"case": "C statistics", "members": members, "t_end": t_end, "h": h, "metrics": rows,
+           "envelope_ks_p": float(ks.pvalue), "envelope_ms_with_contact": [int((env_o > 0).sum()), int((env_e > 0).sum())],
+           "tisolar_wall_s": r["tisolar_wall"], "exudyn_wall_s": r["exudyn_wall"]}
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, axes = plt.subplots(1, len(STAT_METRICS) + 1, figsize=(3.2 * (len(STAT_METRICS) + 1), 3.4))
+    for ax, k in zip(axes, STAT_METRICS):
+        for x, code in ((0, "tisolar"), (1, "exudyn")):
+            v = rows[k][f"{code}_members"]
+            ax.scatter(np.full(len(v), x) + np.linspace(-0.1, 0.1, len(v)), v, s=10)
+            ax.errorbar([x + 0.25], [rows[k][f"{code}_mean"]], yerr=[rows[k][f"{code}_half"]], fmt="ks", ms=4, capsize=3)
+        ax.set_xticks([0, 1], ["tisolar", "Exudyn"])
+        ax.set_title(f"{k}\nWelch p = {rows[k]['welch_p']:.2f}", fontsize=8)
+        ax.grid(alpha=0.3)
+    bins = np.geomspace(0.1, max(env_o.max(), env_e.max(), 1.0), 30)
+    axes[-1].hist(env_o[env_o > 0], bins=bins, histtype="step", density=True, label="tisolar")
+    axes[-1].hist(env_e[env_e > 0], bins=bins, histtype="step", density=True, label="Exudyn")
+    axes[-1].set_xscale("log")
+    axes[-1].set_xlabel("max F_N per ms with contact [N]")
+    axes[-1].set_title(f"pooled envelopes, KS p = {ks.pvalue:.2f}", fontsize=8)
+    axes[-1].legend(fontsize=7)
+    fig.suptitle(f"case C, {members} members over 0–{t_end:g} s (friction × (1 + 1e-6 k)), h = {h:g} s")
+    fig.tight_layout()
+    fig.savefig(out / "peer_case_C_statistics.png", dpi=100)
+    plt.close(fig)
+    return res
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--out", default="out/peer")
     ap.add_argument("--t-end", type=float, default=20.0)
     ap.add_argument("--dt", type=float, default=1e-3)
+    ap.add_argument("--cases", default="A,B,C")
+    ap.add_argument("--stats", action="store_true", help="case C's chaotic-phase statistics too (~40 min)")
+    ap.add_argument("--members", type=int, default=8)
     args = ap.parse_args(argv)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    results = [compare(c, args.t_end, args.dt, out) for c in ("A", "B")]
-    (out / "peer.json").write_text(json.dumps(results, indent=2))
+    cases = [c.strip() for c in args.cases.split(",")]
+    results = [compare(c, args.t_end, args.dt, out) for c in cases if c in ("A", "B")]
+    if "C" in cases:
+        results.append(compare_clearance(out))
+    if args.stats:
+        results.append(clearance_statistics(out, args.members))
+    from tisolar.provenance import provenance
+    (out / "peer.json").write_text(json.dumps({"provenance": provenance(), "results": results}, indent=2,
+                                              default=float))
     for r in results:
-        print(json.dumps(r, indent=2))
+        print(json.dumps(r, indent=2, default=float))
     return results
 
 

@@ -33,3 +33,13 @@ def test_both_exudyn_builds_are_the_same_model():
     assert np.ptp(fast["deploy_angle"]) > 1e-3            # the hinge moves: the spring and latch act
     for col, tol in (("body_theta", 1e-8), ("tip_y", 1e-7), ("deploy_angle", 1e-8)):
         assert np.max(np.abs(fast[col] - loads[col])) < tol, col
+
+
+@pytest.mark.skipif(importlib.util.find_spec("exudyn") is None, reason="pip install -e '.[peer]'")
+def test_clearance_joint_matches_exudyn_in_the_deterministic_phase():
+    # peer case C: the validation records over 0–1 s (docs/validation.md)
+    from tisolar.validation.peer_clearance import case_peer_clearance
+    records = case_peer_clearance({})
+    assert len(records) == 6
+    for r in records:
+        assert r.passed, (r.name, r.value, r.reference, r.rel_error, r.tolerance)

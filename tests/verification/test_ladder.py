@@ -9,9 +9,10 @@ import json
 import pytest
 
 from tisolar.validation.ladder import CASES, run_ladder
+from tisolar.validation.peer_clearance import PEER_CASES
 
 
-@pytest.mark.parametrize("case", [c for c in CASES if c != "batch_equivalence"])
+@pytest.mark.parametrize("case", [c for c in CASES if c != "batch_equivalence" and c not in PEER_CASES])
 def test_validation_case(case):
     records = CASES[case]({})
     assert records

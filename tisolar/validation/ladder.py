@@ -19,6 +19,7 @@ from ..files import write_text
 from ..thermal import steady_curvature
 from .contact_cases import CONTACT_CASES
 from .energy_cases import ENERGY_CASES
+from .peer_clearance import PEER_CASES
 from .wear_cases import WEAR_CASES
 from .instances import cantilever_params, free_floating_params
 from .records import Record
@@ -299,6 +300,7 @@ CASES: dict[str, Callable] = {
 CASES.update(CONTACT_CASES)
 CASES.update(WEAR_CASES)
 CASES.update(ENERGY_CASES)
+CASES.update(PEER_CASES)
 
 
 def _plots(ctx: dict, out: Path) -> list[str]:

@@ -348,3 +348,46 @@ def compare_statistics(members: int = 8, t_end: float = 4.0, h: float = 5e-5, wi
         walls.append(ex["wall"])
     return dict(tisolar=ours, exudyn=theirs, envelopes=(np.concatenate(env_o), np.concatenate(env_e)),
                 tisolar_wall=res.wall_time, exudyn_wall=float(np.sum(walls)), members=members, t_end=t_end, h=h)
+
+
+def case_peer_clearance(ctx):
+    """Records of peer case C over the deterministic phase (CJ-M, 0–1 s, h = 2.5e-5 s in both
+    codes): the first contact's time and peak, the contact onsets, the pin path, the slip and
+    ∫F_N ds. Needs the optional Exudyn (``pip install -e ".[peer]"``); without it, no records."""
+    import importlib.util
+
+    from .records import Record
+    if importlib.util.find_spec("exudyn") is None:
+        print("validate: peer_clearance skipped (Exudyn not installed: pip install -e '.[peer]')", flush=True)
+        return []
+    t_end, h = 1.0, 2.5e-5
+    r = compare_deterministic(t_end, h)
+    ctx["peer_clearance"] = r
+    s, ex = r["summary"], r["exudyn"]
+    c = r["params"].joint.clearance
+    (t_o, f_o, _), (t_e, f_e, _) = r["impacts_tisolar"][0], r["impacts_exudyn"][0]
+    same = "both codes at the same fixed step, the same generalized-α (ρ∞ = 0.9) and Newton far below the motion"
+    return [
+        Record("peer_clearance_first_contact_time", t_o, t_e, h / t_e, "s",
+               f"Exudyn's first contact onset (RigidBodySpringDamper user function, h = {h:g} s)",
+               f"one step: onsets are detected at step ends; {same}"),
+        Record("peer_clearance_first_impact_peak", f_o, f_e, 1e-4, "N",
+               "Exudyn's peak normal force of the first impact",
+               "measured 6e-6: F ∝ δ^1.5 amplifies the codes' Newton tolerances on a 1e-7 m penetration; 15× margin"),
+        Record("peer_clearance_impacts", float(s["impacts"]), float(ex["impacts"]), 0.0, "-",
+               f"Exudyn's contact onsets over 0–{t_end:g} s", "the deterministic phase: the same impacts, counted exactly"),
+        Record("peer_clearance_pin_path", float(np.max(r["pin_diff"])) / c, 0.0, 5e-3, "-",
+               f"max |pin path tisolar − Exudyn| over 0–{t_end:g} s / the clearance c = {c:g} m",
+               "measured 5.8e-4 (1.2e-7 m) from the first impacts on: the two Newton solves differ at the "
+               "1e-10 level and the impacts amplify it; 5e-3 is 1 µm"),
+        Record("peer_clearance_slip", float(s["slip_distance"]), float(ex["slip"]), 5e-3, "m",
+               f"Exudyn's accumulated pin–sleeve slip over 0–{t_end:g} s",
+               "slip integrates |v_t| over contact; at 2.5e-5 s steps a Newton tolerance of 1e-10 inflated it by "
+               "6 %, at 1e-13 the codes agree to 0.15 % (3 s); 0.5 %"),
+        Record("peer_clearance_normal_work", float(s["normal_work"]), float(ex["normal_work"]), 5e-3, "N·m",
+               f"Exudyn's ∫F_N ds (the Archard integral) over 0–{t_end:g} s", "as the slip"),
+    ]
+
+
+PEER_CASES = {"peer_clearance": case_peer_clearance}
+"""Validation cases that need the optional peer code (skipped, no records, without it)."""
