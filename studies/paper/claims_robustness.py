@@ -36,7 +36,6 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from tisolar import preset
 from tisolar.files import write_csv
 from tisolar.paper import ALL_MODELS, CLAIM_RATIOS, claim_ratios, claims_table, model_params
 from tisolar.results import SimulationResult
