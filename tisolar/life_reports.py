@@ -1,6 +1,7 @@
 """Tables and figures of a life study: the mission's wear and jitter maps over the study's
-two axes (mean with a Student-t interval over the members of each cell), the depth history
-of every instance and the evolution of the deepest instance's wear profile."""
+two axes (mean and min–max over the members of each cell, and a Student-t interval where the
+members are random draws), the depth history of every instance and the evolution of the
+deepest instance's wear profile."""
 from __future__ import annotations
 
 from pathlib import Path
@@ -16,19 +17,26 @@ MAP_VALUES = ("life_wear_depth", "life_contact_depth", "wear_rate_growth", "atti
               "attitude_rms_after_settle_growth", "max_abs_contact_force_growth")
 
 
-def life_map(summary: pd.DataFrame, axes: list[str]) -> pd.DataFrame:
-    """One row per cell of ``axes``: members, and per value of :data:`MAP_VALUES` its mean and
-    95 % Student-t interval over the cell's finished instances."""
+def life_map(summary: pd.DataFrame, axes: list[str], *, random_members: bool = False) -> pd.DataFrame:
+    """One row per cell of ``axes``: members, and per value of :data:`MAP_VALUES` its mean,
+    min and max over the cell's finished instances, and — only where the members are random
+    draws — the mean's 95 % Student-t interval (``_ci_low``, ``_ci_high``; NaN for a grid of
+    members, such as the shipped study's three restitution values); ``interval`` says which."""
     from .statistics import mean_interval
+    from .tables import CI_MEMBERS, SPREAD_MEMBERS
     ok = summary[summary["life_status"] == "finished"]
     rows = []
     for key, g in ok.groupby(axes, sort=True):
         key = key if isinstance(key, tuple) else (key,)
-        row = dict(zip(axes, key), members=len(g))
+        row = dict(zip(axes, key), members=len(g), interval=CI_MEMBERS if random_members else SPREAD_MEMBERS)
         for v in MAP_VALUES:
             if v in g.columns:
-                m, lo, hi = mean_interval(g[v].to_numpy(float))
-                row.update({f"{v}_mean": m, f"{v}_lo": lo, f"{v}_hi": hi})
+                x = g[v].to_numpy(float)
+                m, lo, hi = mean_interval(x)
+                if not random_members:
+                    lo = hi = np.nan
+                row.update({f"{v}_mean": m, f"{v}_min": float(np.nanmin(x)), f"{v}_max": float(np.nanmax(x)),
+                            f"{v}_ci_low": lo, f"{v}_ci_high": hi})
         rows.append(row)
     return pd.DataFrame(rows)
 
@@ -42,7 +50,8 @@ def write_life_reductions(spec, res, out: Path) -> list[Path]:
     axes = [life[k] for k in ("x", "y") if k in life]
     s = res.summary
     if axes:
-        tbl = life_map(s, axes)
+        from .reductions import random_members
+        tbl = life_map(s, axes, random_members=random_members(spec, axes))
         written.append(write_csv(tbl, out / "life_map.csv"))
         if len(axes) == 2 and len(tbl):
             written.append(plot_heatmap(tbl, axes[0], axes[1], "life_wear_depth_mean", out / "life_map_wear.png",

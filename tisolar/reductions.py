@@ -18,6 +18,29 @@ def design_rows(summary):
     return summary[summary[REPLICATE_COLUMN] < 0]
 
 
+def random_members(spec, axes) -> bool:
+    """Whether the members of a map's cells are random draws: the study samples ([sample]) and
+    every other column it varies is one of the map's axes. Otherwise the members are a grid, and
+    a spread, not a confidence interval, describes them."""
+    from .params.table import NON_PARAMETER_COLUMNS
+    params = spec.study.params
+    varied = {_canonical(c) for c in params.columns if c not in NON_PARAMETER_COLUMNS and params[c].nunique() > 1}
+    varied -= {_canonical(c) for c in spec.sampled}
+    return bool(spec.sampled) and varied <= {_canonical(a) for a in axes if a}
+
+
+def _canonical(column: str) -> str:
+    """The parameter path a column names (an alias such as ``clearance`` → ``joint.clearance``)."""
+    from .params.fields import ParamError
+    from .params.instance import DERIVED_ALIASES, resolve_path
+    if column in DERIVED_ALIASES:
+        return DERIVED_ALIASES[column]
+    try:
+        return ".".join(resolve_path(column))
+    except ParamError:
+        return column
+
+
 def write_study_reductions(spec, res, out: Path) -> list[Path]:
     """Maps, Monte Carlo tables and their plots for a finished study (over the design's own
     rows; the noise-floor replicates give only the noise floor)."""
@@ -29,7 +52,7 @@ def write_study_reductions(spec, res, out: Path) -> list[Path]:
     if "wear" in spec.maps:
         m = spec.maps["wear"]
         value = m.get("value", "max_wear_depth")
-        wm = wear_map(s, m["x"], m.get("y"), value)
+        wm = wear_map(s, m["x"], m.get("y"), value, random_members=random_members(spec, [m["x"], m.get("y")]))
         files.append(write_parquet(wm, out / "wear_map.parquet", res.metadata))
         files.append(write_csv(wm, out / "wear_map.csv"))
         if m.get("y"):
@@ -40,7 +63,8 @@ def write_study_reductions(spec, res, out: Path) -> list[Path]:
                                         "10–90 % of the members"))
     if "stability" in spec.maps:
         m = spec.maps["stability"]
-        sm = stability_map(s, m["x"], m["y"])
+        random = random_members(spec, [m["x"], m["y"]])
+        sm = stability_map(s, m["x"], m["y"], random_members=random)
         files.append(write_parquet(sm, out / "stability_map.parquet", res.metadata))
         files.append(write_csv(sm, out / "stability_map.csv"))
         files.append(plot_heatmap(sm, m["x"], m["y"], "fraction", out / "stability_map.png",
@@ -49,7 +73,7 @@ def write_study_reductions(spec, res, out: Path) -> list[Path]:
                                         f"t ≤ {spec.study.settle_by if spec.study.settle_by is not None else spec.study.t_end:g} s "
                                         "to the end"))
         # the settling time itself, continuous, beside the yes/no fraction
-        st = group_stats(s, [m["x"], m["y"]], "settling_time")
+        st = group_stats(s, [m["x"], m["y"]], "settling_time", random_members=random)
         files.append(write_csv(st, out / "settling_time_map.csv"))
         files.append(plot_heatmap(st, m["x"], m["y"], "mean", out / "settling_time_map.png",
                                   label="mean settling time [s]",

@@ -59,37 +59,55 @@ def wilson_interval(successes, n, z: float = 1.96):
     return wilson(successes, n, level=2 * stats.norm.cdf(z) - 1)
 
 
+CI_MEMBERS = "95 % Student-t interval of the mean over the cell's members (random draws)"
+SPREAD_MEMBERS = "the members are a fixed grid, not random draws: min–max spread, no confidence interval"
+
+
 def group_stats(summary: pd.DataFrame, by: Sequence[str], value: str,
-                quantiles: Sequence[float] = (0.1, 0.5, 0.9)) -> pd.DataFrame:
-    """Mean with its 95 % Student-t interval (``mean_lo``, ``mean_hi``; NaN below two members),
-    std, count and quantiles of ``value`` per group (finished instances only)."""
+                quantiles: Sequence[float] = (0.1, 0.5, 0.9), *, random_members: bool = True) -> pd.DataFrame:
+    """Mean, std, count, min, max and quantiles of ``value`` per group (finished instances
+    only), and — where the group's members are random draws — the mean's 95 % Student-t
+    interval (``mean_lo``, ``mean_hi``; NaN below two members, and NaN for members that are a
+    fixed grid, whose spread is ``min``–``max``); ``interval`` says which."""
     from .statistics import mean_interval
     ok = summary[summary["status"] == "finished"]
     g = ok.groupby(list(by))[value]
-    out = pd.DataFrame({"mean": g.mean(), "std": g.std(), "count": g.count()})
-    ci = g.apply(lambda v: pd.Series(mean_interval(v.to_numpy(float))[1:], index=["mean_lo", "mean_hi"])).unstack()
-    out["mean_lo"], out["mean_hi"] = ci["mean_lo"], ci["mean_hi"]
+    out = pd.DataFrame({"mean": g.mean(), "std": g.std(), "count": g.count(), "min": g.min(), "max": g.max()})
+    if random_members:
+        ci = g.apply(lambda v: pd.Series(mean_interval(v.to_numpy(float))[1:], index=["mean_lo", "mean_hi"])).unstack()
+        out["mean_lo"], out["mean_hi"] = ci["mean_lo"], ci["mean_hi"]
+    else:
+        out["mean_lo"] = out["mean_hi"] = float("nan")
+    out["interval"] = CI_MEMBERS if random_members else SPREAD_MEMBERS
     for q in quantiles:
         out[f"q{int(round(q * 100)):02d}"] = g.quantile(q)
     return out.reset_index()
 
 
 def wear_map(summary: pd.DataFrame, x: str, y: str | None = None, value: str = "max_wear_depth",
-             quantiles: Sequence[float] = (0.1, 0.5, 0.9)) -> pd.DataFrame:
+             quantiles: Sequence[float] = (0.1, 0.5, 0.9), *, random_members: bool = True) -> pd.DataFrame:
     """Wear depth statistics over a clearance × (another parameter) grid."""
-    return group_stats(summary, [x] if y is None else [x, y], value, quantiles)
+    return group_stats(summary, [x] if y is None else [x, y], value, quantiles, random_members=random_members)
 
 
-def stability_map(summary: pd.DataFrame, x: str, y: str, settled: str = "settled") -> pd.DataFrame:
-    """Fraction of instances whose attitude settled, per (x, y) cell, with Wilson 95 % bounds.
+def stability_map(summary: pd.DataFrame, x: str, y: str, settled: str = "settled", *,
+                  random_members: bool = True) -> pd.DataFrame:
+    """Fraction of instances whose attitude settled, per (x, y) cell, with Wilson 95 % bounds
+    where the cell's members are random draws (NaN where they are a fixed grid: the fraction
+    of a grid is a count over its values, not an estimate); ``interval`` says which.
 
     Failed instances count as not settled.
     """
     g = summary.groupby([x, y])
     out = pd.DataFrame({"count": g.size(), "settled": g[settled].sum()})
     out["fraction"] = out["settled"] / out["count"]
-    lo, hi = wilson_interval(out["settled"], out["count"])
-    out["fraction_lo"], out["fraction_hi"] = lo, hi
+    if random_members:
+        lo, hi = wilson_interval(out["settled"], out["count"])
+        out["fraction_lo"], out["fraction_hi"] = lo, hi
+        out["interval"] = "95 % Wilson interval (random members)"
+    else:
+        out["fraction_lo"] = out["fraction_hi"] = float("nan")
+        out["interval"] = SPREAD_MEMBERS
     return out.reset_index()
 
 

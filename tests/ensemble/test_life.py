@@ -33,6 +33,10 @@ def test_quick_life_study_end_to_end(tmp_path):
         assert np.all(g["cycles_in_update"] * g["cycle_wear_depth"] <= beta * c[i] * (1 + 1e-9))
         assert len(g) >= 2                        # the mission needs more than one update
     assert s["life_wear_depth"].min() > 0
+    # the cells' members are a grid (no random draws): a spread, not a confidence interval
+    from tisolar.tables import SPREAD_MEMBERS
+    lm = pd.read_csv(out / "life_map.csv")
+    assert (lm["interval"] == SPREAD_MEMBERS).all() and lm["life_wear_depth_ci_low"].isna().all()
     assert np.allclose(s["life_effective_clearance"], s["joint.clearance"] + s["life_contact_depth"])
     assert np.all(s["life_contact_depth"] <= s["life_wear_depth"] * (1 + 1e-12))
     # the final profile of every instance is in the profiles table, and its max is the depth

@@ -187,3 +187,25 @@ def test_a_sampled_study_reports_first_order_indices(tmp_path):
     assert tmp_path / "first_order_y.png" in files
     # y's variance is ~99.6 % a's (a linear-quadratic main effect), b's ~0.4 %
     assert tab.loc["a", "S1_low"] > 0.9 and tab.loc["b", "S1_high"] < 0.1
+
+
+def test_intervals_are_named_for_what_they_are():
+    # members drawn at random get a confidence interval; members that are a fixed grid get
+    # their spread and no interval (issue 25: the life maps' "t-intervals" over three fixed
+    # restitution values were not confidence intervals)
+    from tisolar.life_reports import life_map
+    from tisolar.tables import SPREAD_MEMBERS, group_stats, stability_map
+    s = pd.DataFrame({"x": [1, 1, 1, 2, 2, 2], "y": [0, 0, 0, 0, 0, 0], "v": [1.0, 2.0, 4.0, 3.0, 3.5, 4.0],
+                      "status": "finished", "settled": [True, False, True, True, True, False],
+                      "life_status": "finished", "life_wear_depth": [1.0, 2.0, 4.0, 3.0, 3.5, 4.0]})
+    rnd = group_stats(s, ["x"], "v")
+    fix = group_stats(s, ["x"], "v", random_members=False)
+    assert np.isfinite(rnd["mean_lo"]).all() and np.isnan(fix["mean_lo"]).all()
+    assert (fix["interval"] == SPREAD_MEMBERS).all() and list(fix["min"]) == [1.0, 3.0] and list(fix["max"]) == [4.0, 4.0]
+    assert np.allclose(rnd["mean"], fix["mean"])
+    sm = stability_map(s, "x", "y", random_members=False)
+    assert np.isnan(sm["fraction_lo"]).all() and list(sm["fraction"]) == [2 / 3, 2 / 3]
+    assert np.isfinite(stability_map(s, "x", "y")["fraction_lo"]).all()
+    lm = life_map(s, ["x", "y"])
+    assert np.isnan(lm["life_wear_depth_ci_low"]).all() and list(lm["life_wear_depth_max"]) == [4.0, 4.0]
+    assert np.isfinite(life_map(s, ["x", "y"], random_members=True)["life_wear_depth_ci_low"]).all()
