@@ -280,49 +280,50 @@ def compare_clearance(out: Path, t_end: float = 3.0, h: float = 2.5e-5) -> dict:
     return res
 
 
-def clearance_statistics(out: Path, members: int = 8, t_end: float = 6.0, h: float = 5e-5, runs=None) -> dict:
-    """Case C, chaotic phase: per-member statistics in both codes, their means with Student-t
-    intervals and a Welch test of each difference; figure peer_case_C_statistics.png. ``runs``:
-    the result of tisolar.validation.peer_clearance.compare_statistics with these arguments,
-    if already computed."""
+def clearance_statistics(out: Path, members: int = 8, t_end: float = 6.0, h: float = 5e-5, exudyn_runs=None) -> dict:
+    """Case C, chaotic phase: per-member statistics in both codes and in tisolar under other
+    solver settings, their means with Student-t intervals and a Welch test of each code
+    difference, the deterministic phase's end (the first millisecond whose force envelope differs
+    by 1 % between the codes); figure peer_case_C_statistics.png. ``exudyn_runs``: see
+    tisolar.validation.peer_clearance.compare_statistics."""
     from scipy import stats
 
-    from tisolar.validation.peer_clearance import STAT_METRICS, compare_statistics
-    r = runs if runs is not None else compare_statistics(members, t_end, h)
+    from tisolar.validation.peer_clearance import STAT_METRICS, TISOLAR_VARIANTS, compare_statistics
+    r = compare_statistics(members, t_end, h, exudyn_runs=exudyn_runs)
+    env_o, env_e = r["envelopes"]
+    t = (np.arange(env_o.shape[1]) + 1) * r["window"]
+    apart = np.abs(env_o - env_e) > 0.01 * np.maximum(env_o, 1.0)
+    diverge = float(min(t[np.argmax(a)] for a in apart if a.any())) if apart.any() else math.inf
+    tq = stats.t.ppf(0.975, members - 1)
+    sets = {"tisolar": r["tisolar"], **{f"tisolar, {k}": v for k, v in r["variants"].items()}, "Exudyn": r["exudyn"]}
     rows = {}
     for k in STAT_METRICS:
-        a = np.array([m[k] for m in r["tisolar"]], float)
         b = np.array([m[k] for m in r["exudyn"]], float)
-        welch = stats.ttest_ind(a, b, equal_var=False)
-        tq = stats.t.ppf(0.975, members - 1)
-        rows[k] = dict(tisolar_mean=a.mean(), tisolar_half=tq * a.std(ddof=1) / np.sqrt(members),
-                       exudyn_mean=b.mean(), exudyn_half=tq * b.std(ddof=1) / np.sqrt(members),
-                       tisolar_members=a.tolist(), exudyn_members=b.tolist(), welch_p=float(welch.pvalue))
-    env_o, env_e = r["envelopes"]
+        rows[k] = {}
+        for name, rs in sets.items():
+            a = np.array([m[k] for m in rs], float)
+            rows[k][name] = dict(mean=a.mean(), half=tq * a.std(ddof=1) / np.sqrt(members), members=a.tolist(),
+                                 welch_p_vs_exudyn=float(stats.ttest_ind(a, b, equal_var=False).pvalue)
+                                 if name != "Exudyn" else None)
     ks = stats.ks_2samp(env_o[env_o > 0], env_e[env_e > 0])
-    res = {"case": "C statistics", "members": members, "t_end": t_end, "h": h, "metrics": rows,
-           "envelope_ks_p": float(ks.pvalue), "envelope_ms_with_contact": [int((env_o > 0).sum()), int((env_e > 0).sum())],
-           "tisolar_wall_s": r["tisolar_wall"], "exudyn_wall_s": r["exudyn_wall"]}
+    res = {"case": "C statistics", "members": members, "t_end": t_end, "h": h, "deterministic_until_s": diverge,
+           "metrics": rows, "envelope_ks_p": float(ks.pvalue), "tisolar_wall_s": r["tisolar_wall"],
+           "exudyn_wall_s": r["exudyn_wall"], "variants": TISOLAR_VARIANTS}
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    fig, axes = plt.subplots(1, len(STAT_METRICS) + 1, figsize=(3.2 * (len(STAT_METRICS) + 1), 3.4))
+    fig, axes = plt.subplots(1, len(STAT_METRICS), figsize=(3.6 * len(STAT_METRICS), 3.6))
+    names = list(sets)
     for ax, k in zip(axes, STAT_METRICS):
-        for x, code in ((0, "tisolar"), (1, "exudyn")):
-            v = rows[k][f"{code}_members"]
-            ax.scatter(np.full(len(v), x) + np.linspace(-0.1, 0.1, len(v)), v, s=10)
-            ax.errorbar([x + 0.25], [rows[k][f"{code}_mean"]], yerr=[rows[k][f"{code}_half"]], fmt="ks", ms=4, capsize=3)
-        ax.set_xticks([0, 1], ["tisolar", "Exudyn"])
-        ax.set_title(f"{k}\nWelch p = {rows[k]['welch_p']:.2f}", fontsize=8)
+        for x, name in enumerate(names):
+            v = rows[k][name]["members"]
+            ax.scatter(np.full(len(v), x) + np.linspace(-0.12, 0.12, len(v)), v, s=8, alpha=0.6)
+            ax.errorbar([x + 0.3], [rows[k][name]["mean"]], yerr=[rows[k][name]["half"]], fmt="ks", ms=3, capsize=3)
+        ax.set_xticks(range(len(names)), [n.replace("tisolar, ", "tisolar\n") for n in names], fontsize=6)
+        ax.set_title(k, fontsize=8)
         ax.grid(alpha=0.3)
-    bins = np.geomspace(0.1, max(env_o.max(), env_e.max(), 1.0), 30)
-    axes[-1].hist(env_o[env_o > 0], bins=bins, histtype="step", density=True, label="tisolar")
-    axes[-1].hist(env_e[env_e > 0], bins=bins, histtype="step", density=True, label="Exudyn")
-    axes[-1].set_xscale("log")
-    axes[-1].set_xlabel("max F_N per ms with contact [N]")
-    axes[-1].set_title(f"pooled envelopes, KS p = {ks.pvalue:.2f}", fontsize=8)
-    axes[-1].legend(fontsize=7)
-    fig.suptitle(f"case C, {members} members over 0–{t_end:g} s (friction × (1 + 1e-6 k)), h = {h:g} s")
+    fig.suptitle(f"case C: {members} members (friction × (1 + 1e-6 k)) over 0–{t_end:g} s, h = {h:g} s; "
+                 f"deterministic until {diverge:.3f} s; mean with its 95 % t-interval", fontsize=9)
     fig.tight_layout()
     fig.savefig(out / "peer_case_C_statistics.png", dpi=100)
     plt.close(fig)

@@ -325,29 +325,44 @@ def _member_stats(impacts, slip, normal_work, envelope, t_span):
                 peak_force=float(envelope.max()), mean_envelope_peak=float(hit.mean()) if len(hit) else math.nan)
 
 
+TISOLAR_VARIANTS = {"full Newton": {"integrator.jacobian_reuse": False},
+                    "Newton 1e-10": {"integrator.newton_tol": 1e-10}}
+"""tisolar's own ensembles under other solver settings beside the compared one (Newton to 1e-13
+with Jacobian reuse): how much the chaotic phase's statistics move with the solve itself."""
+
+
 def compare_statistics(members: int = 8, t_end: float = 4.0, h: float = 5e-5, window: float = 1e-3,
-                       **overrides) -> dict:
+                       exudyn_runs=None, **overrides) -> dict:
     """The chaotic phase's statistics in both codes over ``members`` members (tisolar as one batch,
     Exudyn member by member), per member :data:`STAT_METRICS` over [0, t_end]: {"tisolar": rows,
-    "exudyn": rows, "envelopes": per-code pooled per-window peaks, walls}."""
+    "exudyn": rows, "variants": {name: rows} (:data:`TISOLAR_VARIANTS`), "envelopes": per-code
+    per-window peaks (members × windows), walls}. ``exudyn_runs``: the "exudyn" rows, envelopes and
+    wall of an earlier call with the same arguments (the Exudyn runs take ~10 min a member)."""
     params = ensemble_members(members, **overrides)
-    res = run_tisolar_clearance(params, t_end, h, output_dt=window)
-    s = res.summary
-    ts = res.timeseries
-    ours, theirs, env_o, env_e = [], [], [], []
-    for k in range(members):
-        e = ts.loc[ts["instance"] == k, "peak_contact_force"].to_numpy()[1:]
-        env_o.append(e)
-        ours.append(_member_stats(s.loc[k, "impacts"], s.loc[k, "slip_distance"], s.loc[k, "normal_work"], e, t_end))
-    walls = []
-    for k, p in enumerate(params):
-        ex = run_exudyn_clearance(p, t_end, h, record_every=max(1, int(round(window / h))))
-        e = _envelope(ex["step_t"], ex["step_fn"], t_end, window)
-        env_e.append(e)
-        theirs.append(_member_stats(ex["impacts"], ex["slip"], ex["normal_work"], e, t_end))
-        walls.append(ex["wall"])
-    return dict(tisolar=ours, exudyn=theirs, envelopes=(np.concatenate(env_o), np.concatenate(env_e)),
-                tisolar_wall=res.wall_time, exudyn_wall=float(np.sum(walls)), members=members, t_end=t_end, h=h)
+
+    def tisolar_rows(ps):
+        res = run_tisolar_clearance(ps, t_end, h, output_dt=window)
+        s, ts = res.summary, res.timeseries
+        rows, env = [], []
+        for k in range(members):
+            e = ts.loc[ts["instance"] == k, "peak_contact_force"].to_numpy()[1:]
+            env.append(e)
+            rows.append(_member_stats(s.loc[k, "impacts"], s.loc[k, "slip_distance"], s.loc[k, "normal_work"], e, t_end))
+        return rows, np.array(env), res.wall_time
+    ours, env_o, wall_o = tisolar_rows(params)
+    variants = {name: tisolar_rows([p.replace(v) for p in params])[0] for name, v in TISOLAR_VARIANTS.items()}
+    if exudyn_runs is None:
+        theirs, env_e, walls = [], [], []
+        for p in params:
+            ex = run_exudyn_clearance(p, t_end, h, record_every=max(1, int(round(window / h))))
+            e = _envelope(ex["step_t"], ex["step_fn"], t_end, window)
+            env_e.append(e)
+            theirs.append(_member_stats(ex["impacts"], ex["slip"], ex["normal_work"], e, t_end))
+            walls.append(ex["wall"])
+        exudyn_runs = dict(exudyn=theirs, envelopes_exudyn=np.array(env_e), exudyn_wall=float(np.sum(walls)))
+    return dict(tisolar=ours, variants=variants, exudyn=exudyn_runs["exudyn"],
+                envelopes=(env_o, np.asarray(exudyn_runs["envelopes_exudyn"])), tisolar_wall=wall_o,
+                exudyn_wall=exudyn_runs["exudyn_wall"], members=members, t_end=t_end, h=h, window=window)
 
 
 def case_peer_clearance(ctx):
