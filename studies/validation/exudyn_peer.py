@@ -38,7 +38,7 @@ LOAD_SHIFT = 0.0   # Exudyn passes the step-end time to the pre-step function (m
 from tisolar.params import InstanceParams
 from tisolar.runner import simulate
 from tisolar.thermal import steady_curvature
-from tisolar.validation.peer_common import bistop
+from tisolar.validation.peer_common import bistop, solver_settings
 
 
 def case_params(case: str, t_end: float) -> InstanceParams:
@@ -170,24 +170,12 @@ def run_exudyn(p: InstanceParams, t_end: float, h: float, build: str = "fast"):
     s_root = mbs.AddSensor(SensorNode(nodeNumber=nodes[0], storeInternal=True,
                                       outputVariableType=exu.OutputVariableType.Coordinates))
     mbs.Assemble()
-    ss = exu.SimulationSettings()
-    ss.timeIntegration.numberOfSteps = int(round(t_end / h))
-    ss.timeIntegration.endTime = t_end
-    ss.timeIntegration.generalizedAlpha.spectralRadius = p.integrator.rho_inf
-    ss.timeIntegration.generalizedAlpha.useIndex2Constraints = False
-    ss.timeIntegration.generalizedAlpha.useNewmark = False
-    # Newton: modified Newton as in the reference timing; the default absolute
-    # residual tolerance (1e-10 N) is below the round-off of EA·ε for EA = 7e7 N
-    ss.timeIntegration.newton.useModifiedNewton = True
-    ss.timeIntegration.newton.relativeTolerance = 1e-10
-    ss.timeIntegration.newton.absoluteTolerance = 1e-6
+    ss = solver_settings(exu, p, t_end, h)
     # the spring/latch torques are state-dependent user loads: let Exudyn differentiate them
     # (2: positions and velocities; the latch damping is stiff on the slope coordinates)
     ss.timeIntegration.computeLoadsJacobian = 2 if build == "loads" and not fixed else 0
     ss.timeIntegration.verboseMode = VERBOSE
-    ss.solution.file.write = False
     ss.solution.sensors.writePeriod = 0.01
-    ss.linearSolver.solverType = exu.LinearSolverType.EXUdense
     t0 = time.perf_counter()
     mbs.SolveDynamic(ss, showHints=True)
     wall = time.perf_counter() - t0

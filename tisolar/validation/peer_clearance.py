@@ -114,7 +114,7 @@ def run_exudyn_clearance(p, t_end: float, h: float, *, record_every: int = 1, ve
                                       NodeRigidBody2D, ObjectANCFCable2D, ObjectConnectorCoordinateSpringDamper,
                                       ObjectConnectorRigidBodySpringDamper, ObjectConnectorTorsionalSpringDamper,
                                       ObjectGround, ObjectRigidBody2D, SensorNode)
-    from .peer_common import bistop
+    from .peer_common import bistop, solver_settings
     j, sp, ctl, lat, spr, drv = p.joint, p.section, p.controller, p.latch, p.spring, p.drive
     SC = exu.SystemContainer()
     mbs = SC.AddSystem()
@@ -228,20 +228,10 @@ def run_exudyn_clearance(p, t_end: float, h: float, *, record_every: int = 1, ve
     s_tip = mbs.AddSensor(SensorNode(nodeNumber=nodes[-1], storeInternal=True,
                                      outputVariableType=exu.OutputVariableType.Position))
     mbs.Assemble()
-    ss = exu.SimulationSettings()
-    ss.timeIntegration.numberOfSteps = int(round(t_end / h))
-    ss.timeIntegration.endTime = t_end
-    ss.timeIntegration.generalizedAlpha.spectralRadius = p.integrator.rho_inf
-    ss.timeIntegration.generalizedAlpha.useIndex2Constraints = False
-    ss.timeIntegration.generalizedAlpha.useNewmark = False
-    ss.timeIntegration.newton.useModifiedNewton = True
-    ss.timeIntegration.newton.relativeTolerance = 1e-10
-    ss.timeIntegration.newton.absoluteTolerance = 1e-6   # EA·ε round-off (docs/validation.md)
+    ss = solver_settings(exu, p, t_end, h)
     ss.timeIntegration.discontinuous.maxIterations = 1     # the memory is updated after the step, as tisolar does
     ss.timeIntegration.verboseMode = verbose
-    ss.solution.file.write = False
     ss.solution.sensors.writePeriod = h * record_every
-    ss.linearSolver.solverType = exu.LinearSolverType.EXUdense
     t0 = time.perf_counter()
     mbs.SolveDynamic(ss, showHints=True)
     wall = time.perf_counter() - t0

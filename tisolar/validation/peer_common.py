@@ -1,7 +1,26 @@
 """Plain-Python pieces shared by the Exudyn peer models (no Exudyn import here)."""
 from __future__ import annotations
 
-__all__ = ["bistop"]
+__all__ = ["bistop", "solver_settings"]
+
+
+def solver_settings(exu, p, t_end: float, h: float):
+    """Exudyn's simulation settings the peer builds share: index-3 generalized-α with the
+    instance's ρ∞ at the fixed step h; modified Newton (as in the reference timings) with the
+    absolute residual tolerance raised to 1e-6 N, since Exudyn's default 1e-10 N is below the
+    round-off of EA·ε for EA = 7e7 N (docs/validation.md); no solution file."""
+    ss = exu.SimulationSettings()
+    ss.timeIntegration.numberOfSteps = int(round(t_end / h))
+    ss.timeIntegration.endTime = t_end
+    ss.timeIntegration.generalizedAlpha.spectralRadius = p.integrator.rho_inf
+    ss.timeIntegration.generalizedAlpha.useIndex2Constraints = False
+    ss.timeIntegration.generalizedAlpha.useNewmark = False
+    ss.timeIntegration.newton.useModifiedNewton = True
+    ss.timeIntegration.newton.relativeTolerance = 1e-10
+    ss.timeIntegration.newton.absoluteTolerance = 1e-6
+    ss.solution.file.write = False
+    ss.linearSolver.solverType = exu.LinearSolverType.EXUdense
+    return ss
 
 
 def bistop(phi: float, phid: float, lat) -> float:
