@@ -5,8 +5,8 @@ output folder it is copied from. The script copies each one into docs/img and wr
 ``docs/img/PROVENANCE.md``: figure, command, source, the code commit the source was made on
 (from its Parquet or JSON metadata) and the source's date. A source that is missing is run
 first with ``--run`` (each command's own wall time is in the doc that shows the figure), or
-listed as missing; a figure whose source came from another commit than the tree's is marked,
-so a stale figure shows as stale.
+listed as missing; a figure whose source came from a commit at which the engine (tisolar/) or
+the study files differed from the tree's is marked, so a stale figure shows as stale.
 
 Command:
     python studies/docs_figures.py [--out-root out] [--run] [--only NAME ...]
@@ -92,6 +92,18 @@ def tree_commit() -> str:
     return out + ("+changes" if dirty else "")
 
 
+def engine_unchanged(commit: str, head: str) -> bool:
+    """Whether the engine (tisolar/ less the validation ladder's records, whose text and
+    tolerances do not move a simulation) and the study files are the same at ``commit`` as at
+    ``head``: a figure made on an earlier commit is current when nothing under it changed since."""
+    if not commit or commit.startswith("?"):
+        return False
+    diff = subprocess.run(["git", "diff", "--quiet", commit, head, "--", "tisolar", ":!tisolar/validation",
+                           "studies/*.toml"],
+                          capture_output=True, cwd=ROOT)
+    return diff.returncode == 0
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--out-root", default="out")
@@ -133,8 +145,8 @@ def main(argv=None) -> int:
             if line.startswith("| `"):
                 keep[line.split("`")[1]] = line
     for target, command, src, commit, when in rows:
-        same = commit.split("+")[0][:7] == head.split("+")[0][:7]
-        stale = "" if same else " (not this tree's commit)"
+        stale = "" if engine_unchanged(commit.split("+")[0], head.split("+")[0]) else \
+            " (the engine changed since: re-run)"
         keep[target] = f"| `{target}` | `{command}` | {commit}{stale} | {when} |"
     lines = ["# Where the figures in docs/img come from", "",
              f"Written by `python studies/docs_figures.py` (tree at {head}). Each figure is a copy of a file of "

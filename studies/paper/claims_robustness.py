@@ -65,6 +65,10 @@ READINGS = {
     "thermal load held (staggered)": {"thermal.coupling": "held"},
     "sun at 45°": {"thermal.sun_angle": math.pi / 4},
 }
+NEW_READINGS = ("as shipped", "latch K and C_max per degree", "latch C_max 1.5 (eq. 2 as printed)",
+                "friction v0/v1 ×0.1", "friction v0/v1 ×10", "impact-velocity floor ×0.1",
+                "impact-velocity floor ×10", "ρ∞ = 0.5", "ρ∞ = 1", "thermal load held (staggered)", "sun at 45°")
+"""``--readings new``: the shipped reading and those first tried in issue 25 (the others ran in issue 13)."""
 CLEARANCE_MODELS = ("CJ-T", "CJ-M", "CJ-T-M", "CJ-0")
 MOVED = ("late_force_CJTM_over_CJM", "wear_CJTM_over_CJM", "late_wear_CJTM_over_CJM", "superposition_CJ",
          "late_theta_CJTM_over_IJTM", "late_impact_rate_CJTM_over_CJM")
@@ -201,11 +205,20 @@ def main(argv=None) -> int:
     ap.add_argument("--out", default="out/claims_robustness")
     ap.add_argument("--t-end", type=float, default=120.0)
     ap.add_argument("--members", type=int, default=8, help="clearance-model members per reading")
+    ap.add_argument("--readings", default="all",
+                    help="all, new (the shipped reading and those added in issue 25) or names joined by ';'")
     ap.add_argument("--quick", action="store_true", help="three readings, two members, 5 s (a smoke run)")
     args = ap.parse_args(argv)
     if args.members < 1:
         ap.error("--members must be >= 1")
-    readings = dict(list(READINGS.items())[:3]) if args.quick else READINGS
+    chosen = list(READINGS) if args.readings == "all" else list(NEW_READINGS) if args.readings == "new" \
+        else [r.strip() for r in args.readings.split(";")]
+    unknown = [r for r in chosen if r not in READINGS]
+    if unknown:
+        ap.error(f"unknown readings {unknown}; known: {list(READINGS)}")
+    if "as shipped" not in chosen:
+        chosen.insert(0, "as shipped")     # the pairs and the movement are measured from it
+    readings = dict(list(READINGS.items())[:3]) if args.quick else {r: READINGS[r] for r in chosen}
     t_end = 5.0 if args.quick else args.t_end
     members = member_table(2 if args.quick else args.members)
     table, by_member, wall, compile_s, count = run_readings(readings, members, t_end)

@@ -376,21 +376,23 @@ def case_peer_clearance(ctx):
         Record("peer_clearance_first_contact_time", t_o, t_e, h / t_e, "s",
                f"Exudyn's first contact onset (RigidBodySpringDamper user function, h = {h:g} s)",
                f"one step: onsets are detected at step ends; {same}"),
-        Record("peer_clearance_first_impact_peak", f_o, f_e, 1e-4, "N",
+        Record("peer_clearance_first_impact_peak", f_o, f_e, 1e-6, "N",
                "Exudyn's peak normal force of the first impact",
-               "measured 6e-6: F ∝ δ^1.5 amplifies the codes' Newton tolerances on a 1e-7 m penetration; 15× margin"),
+               "measured 5e-9 (the first five impacts over 0–3 s: ≤ 1.4e-6); F ∝ δ^1.5 amplifies the codes' "
+               "Newton tolerances on a 1e-7 m penetration"),
         Record("peer_clearance_impacts", float(s["impacts"]), float(ex["impacts"]), 0.0, "-",
                f"Exudyn's contact onsets over 0–{t_end:g} s", "the deterministic phase: the same impacts, counted exactly"),
-        Record("peer_clearance_pin_path", float(np.max(r["pin_diff"])) / c, 0.0, 5e-3, "-",
+        Record("peer_clearance_pin_path", float(np.max(r["pin_diff"])) / c, 0.0, 1e-5, "-",
                f"max |pin path tisolar − Exudyn| over 0–{t_end:g} s / the clearance c = {c:g} m",
-               "measured 5.8e-4 (1.2e-7 m) from the first impacts on: the two Newton solves differ at the "
-               "1e-10 level and the impacts amplify it; 5e-3 is 1 µm"),
-        Record("peer_clearance_slip", float(s["slip_distance"]), float(ex["slip"]), 5e-3, "m",
+               "measured 9.2e-7 (1.8e-10 m; unchanged to 3 s): the two Newton solves differ at the 1e-13 "
+               "level and the impacts amplify it; 1e-5 is 2 nm"),
+        Record("peer_clearance_slip", float(s["slip_distance"]), float(ex["slip"]), 2e-5, "m",
                f"Exudyn's accumulated pin–sleeve slip over 0–{t_end:g} s",
-               "slip integrates |v_t| over contact; at 2.5e-5 s steps a Newton tolerance of 1e-10 inflated it by "
-               "6 %, at 1e-13 the codes agree to 0.15 % (3 s); 0.5 %"),
-        Record("peer_clearance_normal_work", float(s["normal_work"]), float(ex["normal_work"]), 5e-3, "N·m",
-               f"Exudyn's ∫F_N ds (the Archard integral) over 0–{t_end:g} s", "as the slip"),
+               "measured 1.6e-6 (0–3 s: 1.7e-5). Slip integrates |v_t| over contact; at 2.5e-5 s steps "
+               "tisolar's default Newton tolerance 1e-10 inflated it by 6 % (docs/validation.md)"),
+        Record("peer_clearance_normal_work", float(s["normal_work"]), float(ex["normal_work"]), 3e-5, "N·m",
+               f"Exudyn's ∫F_N ds (the Archard integral) over 0–{t_end:g} s",
+               "measured 2.4e-6 (0–3 s: 2.2e-5); as the slip"),
     ]
 
 

@@ -247,9 +247,9 @@ def _life_cj(beta, members, cycles, wear_coefficient=None, t_end=1.0):
 
 
 def case_life_extrapolation_convergence(ctx):
-    """(b) The simulated duty cycle (CJ-M, 1 s) extrapolated until the wear record's peak is
-    ~17 % of the clearance, with β = 2 % and 1 %: the mean final depth over 4 members changes
-    by less than the bound (measured 0.14 %; at β = 0.5 % the difference halves again)."""
+    """(b) The simulated duty cycle (CJ-M, 1 s) extrapolated over 2e6 cycles (the wear record's
+    peak ~6 % of the clearance), with β = 2 % and 1 %: the mean final depth over 4 members
+    changes by less than the bound (measured 0.69 %, 2026-12-17)."""
     cycles, members = 2.0e6, 4
     a = _life_cj(0.02, members, cycles).summary["life_wear_depth"].to_numpy()
     b = _life_cj(0.01, members, cycles).summary["life_wear_depth"].to_numpy()
