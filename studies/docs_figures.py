@@ -92,15 +92,16 @@ def tree_commit() -> str:
     return out + ("+changes" if dirty else "")
 
 
-def engine_unchanged(commit: str, head: str) -> bool:
+def engine_unchanged(commit: str, head: str, command: str = "") -> bool:
     """Whether the engine (tisolar/ less the validation ladder's records, whose text and
-    tolerances do not move a simulation) and the study files are the same at ``commit`` as at
-    ``head``: a figure made on an earlier commit is current when nothing under it changed since."""
+    tolerances do not move a simulation) and the study file the command names are the same at
+    ``commit`` as at ``head``: a figure made on an earlier commit is current when nothing under
+    it changed since."""
     if not commit or commit.startswith("?"):
         return False
+    study_files = [w for w in command.split() if w.endswith(".toml")]
     diff = subprocess.run(["git", "diff", "--quiet", commit, head, "--", "tisolar", ":!tisolar/validation",
-                           "studies/*.toml"],
-                          capture_output=True, cwd=ROOT)
+                           *study_files], capture_output=True, cwd=ROOT)
     return diff.returncode == 0
 
 
@@ -145,7 +146,7 @@ def main(argv=None) -> int:
             if line.startswith("| `"):
                 keep[line.split("`")[1]] = line
     for target, command, src, commit, when in rows:
-        stale = "" if engine_unchanged(commit.split("+")[0], head.split("+")[0]) else \
+        stale = "" if engine_unchanged(commit.split("+")[0], head.split("+")[0], command) else \
             " (the engine changed since: re-run)"
         keep[target] = f"| `{target}` | `{command}` | {commit}{stale} | {when} |"
     lines = ["# Where the figures in docs/img come from", "",

@@ -333,11 +333,18 @@ def claims_table(res, t_end: float) -> pd.DataFrame:
                          "about an order of magnitude", f"max|IJ-M| / max|IJ-T| = {r:.1f}",
                          _orders(r, 1), "max over every step; 'an order of magnitude' = log10(ratio) rounds to 1"))
     r = ratio["peak_force_CJM_over_CJT"]
+    t_env, f_env = _window(res, "CJ-T", "peak_contact_force", 0.0)
+    t_sun = float(s.loc["CJ-T", "thermal.sunrise_time"])
+    if len(f_env) and np.isfinite(f_env).any():
+        before = f_env[t_env < t_sun]
+        where = (f"CJ-T's envelope peaks at t = {t_env[np.nanargmax(f_env)]:.1f} s (sunrise at {t_sun:g} s); "
+                 f"its start-up transient before the sunrise reaches "
+                 f"{np.nanmax(before) if len(before) else float('nan'):.1f} N")
+    else:
+        where = "no CJ-T envelope"
     rows.append(_row("CJ-M max contact force ~10× CJ-T's (Sect. 7.4, Fig. 19), whole run", "almost an order of magnitude",
                      f"{s.loc['CJ-M', 'max_abs_contact_force']:.1f} N / {s.loc['CJ-T', 'max_abs_contact_force']:.1f} N "
-                     f"= {r:.1f}", _orders(r, 1),
-                     "peak over every step; CJ-T's whole-run peak is the pin settling at the start (t < 2 s), "
-                     "before the sunrise: see the next row"))
+                     f"= {r:.1f}", _orders(r, 1), f"peak over every step; {where}: see the next row"))
     if "peak_force_CJM_over_CJT_sunlit" in ratio:
         r = ratio["peak_force_CJM_over_CJT_sunlit"]
         rows.append(_row("CJ-M max contact force ~10× CJ-T's under the sunrise (Sect. 7.4, Fig. 19)",
