@@ -92,6 +92,11 @@ def tree_commit() -> str:
     return out + ("+changes" if dirty else "")
 
 
+def _commit_of(cell: str) -> str:
+    """The commit hash at the start of a provenance cell ("abc1234+changes (...)" → "abc1234")."""
+    return cell.split()[0].split("+")[0] if cell.strip() else ""
+
+
 def engine_unchanged(commit: str, head: str, command: str = "") -> bool:
     """Whether the engine (tisolar/ less the validation ladder's records, whose text and
     tolerances do not move a simulation) and the study file the command names are the same at
@@ -100,7 +105,7 @@ def engine_unchanged(commit: str, head: str, command: str = "") -> bool:
     if not commit or commit.startswith("?"):
         return False
     study_files = [w for w in command.split() if w.endswith(".toml")]
-    diff = subprocess.run(["git", "diff", "--quiet", commit, head, "--", "tisolar", ":!tisolar/validation",
+    diff = subprocess.run(["git", "diff", "--quiet", commit, _commit_of(head), "--", "tisolar", ":!tisolar/validation",
                            *study_files], capture_output=True, cwd=ROOT)
     return diff.returncode == 0
 
@@ -134,6 +139,11 @@ def main(argv=None) -> int:
             f = folder / src
             if not f.is_file():
                 missing.append(f"{target} ({command})")
+                if (IMG / target).is_file():     # the shipped copy stays; say which commit last wrote it
+                    last = subprocess.run(["git", "log", "-1", "--format=%h %cs", "--", f"docs/img/{target}"],
+                                          capture_output=True, text=True, cwd=ROOT).stdout.split()
+                    if last:
+                        rows.append((target, command, "", f"{last[0]} (docs/img, not rebuilt)", last[1]))
                 continue
             (IMG / target).parent.mkdir(parents=True, exist_ok=True)
             shutil.copyfile(f, IMG / target)
@@ -141,12 +151,19 @@ def main(argv=None) -> int:
     head = tree_commit()
     keep = {}
     prov = IMG / "PROVENANCE.md"
-    if prov.is_file():              # figures not rebuilt this time keep their earlier line
+    if prov.is_file():              # figures not rebuilt this time keep their line, staleness re-judged
         for line in prov.read_text().splitlines():
-            if line.startswith("| `"):
-                keep[line.split("`")[1]] = line
+            if not line.startswith("| `"):
+                continue
+            cells = [c.strip() for c in line.strip().strip("|").split("|")]
+            if len(cells) == 4 and (IMG / cells[0].strip("`")).is_file():
+                target, command = cells[0].strip("`"), cells[1].strip("`")
+                commit = cells[2].split(" ")[0]
+                stale = "" if engine_unchanged(_commit_of(commit), head, command) else \
+                    " (the engine changed since: re-run)"
+                keep[target] = f"| `{target}` | `{command}` | {commit}{stale} | {cells[3]} |"
     for target, command, src, commit, when in rows:
-        stale = "" if engine_unchanged(commit.split("+")[0], head.split("+")[0], command) else \
+        stale = "" if engine_unchanged(_commit_of(commit), head, command) else \
             " (the engine changed since: re-run)"
         keep[target] = f"| `{target}` | `{command}` | {commit}{stale} | {when} |"
     lines = ["# Where the figures in docs/img come from", "",
