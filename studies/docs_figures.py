@@ -5,8 +5,9 @@ output folder it is copied from. The script copies each one into docs/img and wr
 ``docs/img/PROVENANCE.md``: figure, command, source, the code commit the source was made on
 (from its Parquet or JSON metadata) and the source's date. A source that is missing is run
 first with ``--run`` (each command's own wall time is in the doc that shows the figure), or
-listed as missing; a figure whose source came from a commit at which the engine (tisolar/) or
-the study files differed from the tree's is marked, so a stale figure shows as stale.
+listed as missing; for a figure whose source came from an earlier commit, the engine files
+(tisolar/) and the study file that changed since are listed, so a stale figure shows as stale
+and a reader can judge whether the change touches it.
 
 Command:
     python studies/docs_figures.py [--out-root out] [--run] [--only NAME ...]
@@ -37,8 +38,8 @@ SOURCES = {
                     "thermal_transient.png": "thermal_transient.png"}),
     "peer": ("python studies/validation/exudyn_peer.py --out {out}",
              {"peer_case_A.png": "peer_case_A.png", "peer_case_B.png": "peer_case_B.png",
-              "peer_case_C.png": "peer_case_C.png", "peer_case_C_statistics.png": "peer_case_C_statistics.png",
-              "peer.json": "peer.json"}),
+              "peer_case_C.png": "peer_case_C.png",
+              "peer_case_C_statistics.png": "peer_case_C_statistics.png"}),
     "energy_balance": ("python studies/validation/energy_balance.py --out {out}",
                        {"energy_order.png": "energy_order.png"}),
     "paper": ("tisolar paper --out {out}", {f"paper/fig{n:02d}.png": f"fig{n:02d}.png" for n in range(4, 21)}),
@@ -97,17 +98,27 @@ def _commit_of(cell: str) -> str:
     return cell.split()[0].split("+")[0] if cell.strip() else ""
 
 
-def engine_unchanged(commit: str, head: str, command: str = "") -> bool:
-    """Whether the engine (tisolar/ less the validation ladder's records, whose text and
-    tolerances do not move a simulation) and the study file the command names are the same at
-    ``commit`` as at ``head``: a figure made on an earlier commit is current when nothing under
-    it changed since."""
+def changed_since(commit: str, head: str, command: str = "") -> list[str] | None:
+    """The engine files (tisolar/ less the validation ladder's records, whose text and
+    tolerances do not move a simulation) and the study file the command names that differ
+    between ``commit`` and ``head``; [] when none (the figure is current), None when the commit
+    is unknown."""
     if not commit or commit.startswith("?"):
-        return False
+        return None
     study_files = [w for w in command.split() if w.endswith(".toml")]
-    diff = subprocess.run(["git", "diff", "--quiet", commit, _commit_of(head), "--", "tisolar", ":!tisolar/validation",
-                           *study_files], capture_output=True, cwd=ROOT)
-    return diff.returncode == 0
+    diff = subprocess.run(["git", "diff", "--name-only", commit, _commit_of(head), "--", "tisolar",
+                           ":!tisolar/validation", *study_files], capture_output=True, text=True, cwd=ROOT)
+    if diff.returncode != 0:
+        return None
+    return [line.removeprefix("tisolar/") for line in diff.stdout.split()]
+
+
+def staleness(commit: str, head: str, command: str) -> str:
+    """'' for a current figure, else what changed since it was made."""
+    changed = changed_since(_commit_of(commit), head, command)
+    if changed is None:
+        return " (commit unknown: re-run)"
+    return f" (changed since: {', '.join(changed)})" if changed else ""
 
 
 def main(argv=None) -> int:
@@ -159,12 +170,10 @@ def main(argv=None) -> int:
             if len(cells) == 4 and (IMG / cells[0].strip("`")).is_file():
                 target, command = cells[0].strip("`"), cells[1].strip("`")
                 commit = cells[2].split(" ")[0]
-                stale = "" if engine_unchanged(_commit_of(commit), head, command) else \
-                    " (the engine changed since: re-run)"
+                stale = staleness(commit, head, command)
                 keep[target] = f"| `{target}` | `{command}` | {commit}{stale} | {cells[3]} |"
     for target, command, src, commit, when in rows:
-        stale = "" if engine_unchanged(_commit_of(commit), head, command) else \
-            " (the engine changed since: re-run)"
+        stale = staleness(commit, head, command)
         keep[target] = f"| `{target}` | `{command}` | {commit}{stale} | {when} |"
     lines = ["# Where the figures in docs/img come from", "",
              f"Written by `python studies/docs_figures.py` (tree at {head}). Each figure is a copy of a file of "
