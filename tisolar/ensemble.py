@@ -67,8 +67,7 @@ def run_ensemble(study: EnsembleStudy, *, arch: str | None = None, out_dir=None,
                 shards.append(shard)
                 prog.update(shard)
         res = merge_shards(plan, shards, time.perf_counter() - t0)
-        if finish is not None:
-            finish(res)
+        plan.complete(res, finish)
         return res
     finally:
         plan.close()

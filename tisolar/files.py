@@ -28,6 +28,11 @@ def _exclusive_temporary(path: Path) -> str:
     raise FileExistsError(f"no free temporary name beside {path}")
 
 
+_OBSERVERS: list[Callable[[Path], object]] = []
+"""Called with every path :func:`write_atomic` has written (a result folder's manifest records
+what a job writes while it writes its result: :meth:`tisolar.manifest.Manifest.recording`)."""
+
+
 def write_atomic(path: str | os.PathLike, write: Callable[[Path], object]) -> Path:
     """Write a file atomically: ``write(tmp)`` fills a temporary file that this call created
     exclusively (``O_EXCL``, random name, same folder, same extension), which then replaces
@@ -44,6 +49,8 @@ def write_atomic(path: str | os.PathLike, write: Callable[[Path], object]) -> Pa
         with contextlib.suppress(FileNotFoundError):
             os.unlink(tmp)
         raise
+    for observe in list(_OBSERVERS):
+        observe(path)
     return path
 
 

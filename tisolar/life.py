@@ -32,7 +32,7 @@ from typing import Callable
 import numpy as np
 import pandas as pd
 
-from .files import read_parquet_metadata, write_atomic, write_parquet
+from .files import write_atomic, write_parquet
 from .study import StudyError
 
 __all__ = ["LifeSettings", "LifeResult", "LifeError", "extrapolate_wear", "run_life", "CYCLE_COLUMNS"]
@@ -222,10 +222,21 @@ class LifeResult:
     wall_time: float = 0.0
     files: dict = field(default_factory=dict)
 
-    def save(self, out_dir) -> dict[str, Path]:
+    def save(self, out_dir, finish: Callable[["LifeResult"], object] | None = None) -> dict[str, Path]:
+        """Write the three tables (and, with ``finish``, the reductions it writes) as the folder's
+        one result, with its manifest (:mod:`tisolar.manifest`)."""
+        from .manifest import write_result
         out = Path(out_dir)
-        return {name: write_parquet(getattr(self, name), out / f"life_{name}.parquet", self.metadata)
-                for name in ("updates", "profiles", "summary")}
+        names = ("updates", "profiles", "summary")
+
+        def write():
+            files = {name: write_parquet(getattr(self, name), out / f"life_{name}.parquet", self.metadata)
+                     for name in names}
+            if finish is not None:
+                finish(self)
+            return files
+        return write_result(out, "life", write, {name: getattr(self, name) for name in names},
+                            identity=self.metadata.get("fingerprint"))
 
 
 def _cycle_runner(study, instances, arch, progress, stream):
@@ -265,21 +276,40 @@ def _fingerprint(study, settings: LifeSettings) -> str:
 
 
 def _write_checkpoint(folder: Path, state: dict, fp: str, bins: int) -> None:
+    from .manifest import FORMAT, file_record, write_record
     k = int(state["updates"].max())
-    write_atomic(folder / f"update_{k:04d}.npz",
-                 lambda tmp: np.savez(tmp, W=state["W"], cycles=state["cycles"], updates=state["updates"],
-                                      failed=state["failed"], profiles=np.array(state["profiles"]).reshape(-1, bins)))
-    write_parquet(pd.DataFrame(state["rows"]), folder / f"update_{k:04d}_rows.parquet", dict(fingerprint=fp))
+    arrays = folder / f"update_{k:04d}.npz"
+    rows_file = folder / f"update_{k:04d}_rows.parquet"
+    rows = pd.DataFrame(state["rows"])
+    write_atomic(arrays, lambda tmp: np.savez(tmp, W=state["W"], cycles=state["cycles"], updates=state["updates"],
+                                              failed=state["failed"],
+                                              profiles=np.array(state["profiles"]).reshape(-1, bins)))
+    write_parquet(rows, rows_file, dict(fingerprint=fp))
+    # last: the record, with what both files must be, marks the update complete
+    write_record(dict(format=FORMAT, fingerprint=fp, update=k,
+                      files=dict(arrays=file_record(arrays, "arrays"), rows=file_record(rows_file, "rows", rows))),
+                 folder / f"update_{k:04d}.json")
 
 
 def _read_checkpoint(folder: Path, fp: str, n: int, bins: int, stream) -> dict | None:
-    """The latest complete, matching checkpoint, or None; a damaged one is skipped."""
+    """The latest complete checkpoint that matches its record, or None; a damaged one is
+    skipped (the one before is taken); one of another study is refused, before any work."""
+    from .manifest import check_file, read_record
+    records = {f: read_record(f) for f in folder.glob("update_*.json")}
+    for f, rec in sorted(records.items()):
+        if rec is not None and rec.get("fingerprint") != fp:
+            raise LifeError(f"{f} belongs to another life study (fingerprint {rec.get('fingerprint')} ≠ {fp}); "
+                            "choose another --out")
     for f in sorted(folder.glob("update_*.npz"), reverse=True):
         rows_file = f.with_name(f.stem + "_rows.parquet")
         try:
-            if read_parquet_metadata(rows_file).get("fingerprint") != fp:
-                raise LifeError(f"{folder} holds the checkpoints of another life study (fingerprint differs); "
-                                "choose another --out")
+            rec = records.get(f.with_suffix(".json"))
+            if rec is None:
+                raise ValueError("no readable record (a write that was interrupted, or an older tisolar)")
+            for path, kind in ((f, "arrays"), (rows_file, "rows")):
+                why = check_file(path, rec["files"][kind])
+                if why is not None:
+                    raise ValueError(f"{path.name}: {why}")
             with np.load(f) as z:
                 state = dict(W=z["W"].copy(), cycles=z["cycles"].copy(), updates=z["updates"].copy(),
                              failed=z["failed"].copy(), profiles=list(z["profiles"].copy()))
@@ -291,6 +321,7 @@ def _read_checkpoint(folder: Path, fp: str, n: int, bins: int, stream) -> dict |
             raise
         except Exception as e:           # a half-written or damaged checkpoint: take the one before
             stream.write(f"[tisolar life] skipping damaged checkpoint {f.name} ({e})\n")
+            stream.flush()
     return None
 
 
@@ -321,18 +352,25 @@ def run_life(study, settings: LifeSettings, *, arch: str | None = None, out_dir=
     if out_dir is not None:
         from .outdir import OutDir
         out = Path(out_dir)
-        holder = OutDir(out, "life", identity=fp, force=force).acquire(name=study.name)
-        ckpt = out / "life"
-        ckpt.mkdir(exist_ok=True)
-        if any(ckpt.glob("update_*.npz")):
-            if not resume:
-                holder.release()
-                raise LifeError(f"{ckpt} holds the checkpoints of an earlier run: pass --resume to continue it, "
-                                "or choose another --out")
-            state = _read_checkpoint(ckpt, fp, len(instances), bins, stream)
-            if state is not None and progress:
-                stream.write(f"[tisolar life] resuming after {int(state['updates'].max())} updates\n")
+        holder = OutDir(out, "life", identity=fp, force=force).acquire(name=study.name, mark=False)
     try:
+        if holder is not None:
+            from .manifest import Manifest, ResultError
+            ckpt = out / "life"
+            if ckpt.is_dir() and any(ckpt.glob("update_*")):
+                if not resume:
+                    raise LifeError(f"{ckpt} holds the checkpoints of an earlier run: pass --resume to continue "
+                                    "it, or choose another --out")
+                state = _read_checkpoint(ckpt, fp, len(instances), bins, stream)
+                if state is not None and progress:
+                    stream.write(f"[tisolar life] resuming after {int(state['updates'].max())} updates\n")
+            holder.write_marker(study.name)
+            ckpt.mkdir(exist_ok=True)
+            try:
+                old = Manifest.read(out)
+            except ResultError:
+                old = None
+            Manifest(out, "life", fp).begin(old)
         run_cycle = cycle or _cycle_runner(study, instances, arch or study.arch, progress, stream)
 
         def on_update(st):
@@ -346,8 +384,8 @@ def run_life(study, settings: LifeSettings, *, arch: str | None = None, out_dir=
         state = extrapolate_wear(run_cycle, clearance, bins, settings, state=state, on_update=on_update)
         res = _result(study, settings, instances, state, bins, fp, time.perf_counter() - t0)
         if out_dir is not None:
-            res.files = res.save(out_dir)
-        if finish is not None:
+            res.files = res.save(out_dir, finish)
+        elif finish is not None:
             finish(res)
         return res
     finally:

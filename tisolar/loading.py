@@ -16,14 +16,62 @@ def load(path):
     :class:`tisolar.life.LifeResult` for ``tisolar life`` folders; metadata (provenance,
     the study file) as written. Units of every column: :func:`tisolar.files.read_parquet_units`.
 
+    Every file read is first checked against the folder's ``manifest.json`` (its bytes, rows
+    and instance ids, :mod:`tisolar.manifest`).
+
     Raises:
         FileNotFoundError: no tisolar result in the folder.
+        tisolar.manifest.ResultError: the result did not finish, or a file is not the one written.
     """
+    import pandas as pd
+
+    from .manifest import Manifest
+    out = Path(path)
+    if not out.is_dir():
+        raise FileNotFoundError(f"{out}: no such folder")
+    manifest = Manifest.read(out)
+    if manifest is None:
+        return _load_unchecked(out)
+    manifest.require_complete()
+
+    def table(name, columns):
+        return manifest.read_table(name) if name in manifest.files else pd.DataFrame(columns=columns)
+
+    def meta_of(name):
+        from .files import read_parquet_metadata
+        return read_parquet_metadata(manifest.checked_path(name))
+
+    if manifest.job == "life":
+        from .life import LifeResult
+        meta = meta_of("life_summary.parquet")
+        tables = {k: manifest.read_table(f"life_{k}.parquet") for k in ("updates", "profiles", "summary")}
+        return LifeResult(**tables, metadata=meta, wall_time=float(meta.get("wall_time_s", 0.0)))
+    meta = meta_of("summary.parquet")
+    summary = manifest.read_table("summary.parquet")
+    wear = table("wear_profiles.parquet", ["instance", "angle_deg", "wear_depth"])
+    if manifest.job == "study":
+        from .study import EnsembleResult
+        shards = manifest.read_table("shards.csv") if "shards.csv" in manifest.files else pd.DataFrame()
+        return EnsembleResult(summary=summary, timeseries=table("timeseries.parquet", ["instance", "t", "variable", "value"]),
+                              wear_profiles=wear, metadata=meta, wall_time=float(meta.get("wall_time", 0.0)),
+                              shards=shards)
+    from .results import SimulationResult
+    return SimulationResult(summary=summary, timeseries=table("timeseries.parquet", ["instance", "t"]),
+                            wear_profiles=wear, wall_time=float(meta.get("wall_time", 0.0)),
+                            compile_time=float(meta.get("compile_time", 0.0)), metadata=meta)
+
+
+def _load_unchecked(out: Path):
+    """A folder written before results had a manifest: read as it is, with a warning."""
+    import warnings
+
     import pandas as pd
 
     from .files import read_parquet_metadata
     from .outdir import MARKER_NAME
-    out = Path(path)
+    if (out / "life_summary.parquet").is_file() or (out / "summary.parquet").is_file():
+        warnings.warn(f"{out}: no manifest.json (written by an older tisolar): its files cannot be checked",
+                      stacklevel=3)
     if (out / "life_summary.parquet").is_file():
         from .life import LifeResult
         meta = read_parquet_metadata(out / "life_summary.parquet")

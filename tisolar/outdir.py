@@ -133,12 +133,22 @@ class OutDir:
             return
         write_text(json.dumps(mark, indent=1), self.path / MARKER_NAME)
 
-    def acquire(self, name: str | None = None) -> "OutDir":
+    def write_marker(self, name: str | None = None) -> None:
+        """Record what made the folder (deferred by ``acquire(mark=False)`` until the job's own
+        checks have passed, so that a refused job leaves the marker as it was)."""
+        self._write_marker(name)
+
+    def acquire(self, name: str | None = None, *, mark: bool = True) -> "OutDir":
         check_out_path(self.path, option=self.option)
         self._lock()
         try:
             self._check_owner()
-            self._write_marker(name)
+            if self.marker() is not None:
+                # a killed write's temporary files: no other writer can be at work here now
+                from .manifest import remove_temporaries
+                remove_temporaries(self.path)
+            if mark:
+                self._write_marker(name)
         except BaseException:
             self.release()
             raise

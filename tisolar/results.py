@@ -47,24 +47,29 @@ class SimulationResult:
 
     def save(self, out_dir: str | os.PathLike, *, plot: bool = True) -> dict[str, Path]:
         """Write ``summary.parquet``, ``timeseries.parquet`` (and ``overview.png``) under ``out_dir``."""
+        from .manifest import write_result
         out = Path(out_dir)
         out.mkdir(parents=True, exist_ok=True)
         meta = dict(self.metadata, wall_time=self.wall_time, compile_time=self.compile_time)
-        files = {
-            "summary": write_parquet(self.summary, out / "summary.parquet", meta),
-            "timeseries": write_parquet(self.timeseries, out / "timeseries.parquet", meta),
-        }
-        if plot:
-            from .plotting import plot_overview, plot_temperature
-            files["overview"] = plot_overview(self, out / "overview.png")
-            if self.timeseries["dT_root"].notna().any():
-                files["temperature"] = plot_temperature(self, out / "temperature.png")
+
+        def write():
+            files = {
+                "summary": write_parquet(self.summary, out / "summary.parquet", meta),
+                "timeseries": write_parquet(self.timeseries, out / "timeseries.parquet", meta),
+            }
+            if plot:
+                from .plotting import plot_overview, plot_temperature
+                files["overview"] = plot_overview(self, out / "overview.png")
+                if self.timeseries["dT_root"].notna().any():
+                    files["temperature"] = plot_temperature(self, out / "temperature.png")
+                if len(self.wear_profiles):
+                    from .plotting import plot_clearance
+                    files["clearance"] = plot_clearance(self, out / "clearance.png")
             if len(self.wear_profiles):
-                from .plotting import plot_clearance
-                files["clearance"] = plot_clearance(self, out / "clearance.png")
-        if len(self.wear_profiles):
-            files["wear_profiles"] = write_parquet(self.wear_profiles, out / "wear_profiles.parquet", meta)
-        return files
+                files["wear_profiles"] = write_parquet(self.wear_profiles, out / "wear_profiles.parquet", meta)
+            return files
+        return write_result(out, "run", write, dict(summary=self.summary, timeseries=self.timeseries,
+                                                    wear_profiles=self.wear_profiles))
 
     @property
     def all_finished(self) -> bool:

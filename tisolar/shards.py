@@ -14,6 +14,7 @@ from typing import Sequence
 import pandas as pd
 
 from .files import read_parquet_metadata, write_parquet
+from .manifest import FORMAT, Manifest, ResultError, check_file, check_frame, file_record, read_record, write_record
 from .params import InstanceParams
 from .params.table import MODEL_COLUMN
 from .dims import PEAK_NAMES
@@ -21,6 +22,10 @@ from .study import EnsembleResult, EnsembleStudy, StudyError, StudyExistsError
 
 __all__ = ["Shard", "StudyPlan", "plan_study", "run_shard", "merge_shards", "ShardProgress",
            "shard_timing_table", "study_estimate", "study_summary_columns", "check_study_settings"]
+
+
+def _record_path(out: Path, k: int) -> Path:
+    return out / "chunks" / f"chunk_{k:05d}.json"
 
 
 def _chunk_paths(out: Path, k: int) -> dict[str, Path]:
@@ -150,6 +155,7 @@ class StudyPlan:
     resume: bool
     holder: object = None        # the OutDir lock, released when the study ends
     stream: object = None
+    manifest: Manifest | None = None
 
     @property
     def fingerprint(self) -> str:
@@ -165,52 +171,57 @@ class StudyPlan:
     def shard_count(self, k: int) -> int:
         return min(self.study.chunk_size, self.instance_count - self.starts[k])
 
-    def _read_checkpoint(self, k: int, paths: dict[str, Path]):
-        """The checkpoint's summary, or why it cannot be used: (summary, None) or (None, why)."""
-        missing = [p.name for p in paths.values() if not p.exists()]
-        if missing:
-            return None, f"missing {', '.join(missing)}"
-        try:
-            summ = pd.read_parquet(paths["summary"])
-        except Exception as e:          # noqa: BLE001 - any unreadable file is re-run, whatever pyarrow raises
-            return None, f"unreadable summary ({type(e).__name__})"
+    def _read_checkpoint(self, k: int, paths: dict[str, Path], record: dict):
+        """The checkpoint's tables, or why they cannot be used: (tables, None) or (None, why)."""
         want = list(range(self.starts[k], self.starts[k] + self.shard_count(k)))
-        if "instance" not in summ.columns or summ["instance"].tolist() != want:
-            got = summ["instance"] if "instance" in summ.columns else pd.Series(dtype=float)
-            return None, f"holds instances {got.min()}…{got.max()} ({len(summ)} rows), " \
+        if record.get("first") != want[0] or record.get("count") != len(want):
+            return None, f"it holds instances {record.get('first')}… ({record.get('count')}), " \
                          f"the plan needs {want[0]}…{want[-1]} ({len(want)})"
-        return summ, None
+        tables = {}
+        for kind, path in paths.items():
+            rec = record.get("files", {}).get(kind)
+            if rec is None:
+                return None, f"its record lists no {kind} file"
+            why = check_file(path, rec)
+            if why is not None:
+                return None, f"{path.name}: {why}"
+            try:
+                tables[kind] = pd.read_parquet(path)
+            except Exception as e:      # noqa: BLE001 - any unreadable file is re-run, whatever pyarrow raises
+                return None, f"{path.name} is unreadable ({type(e).__name__})"
+            why = check_frame(tables[kind], rec)
+            if why is not None:
+                return None, f"{path.name}: {why}"
+        summ = tables["summary"]
+        if "instance" not in summ.columns or summ["instance"].tolist() != want:
+            return None, f"its summary holds other instances than {want[0]}…{want[-1]}"
+        return tables, None
 
     def load_checkpoint(self, k: int) -> Shard | None:
-        """The shard from its checkpoint files, if this is a resumed run and they are complete
-        and match the plan; a damaged or incomplete checkpoint is reported and re-run."""
+        """The shard from its checkpoint files, if this is a resumed run and they are complete,
+        match their record (bytes and content) and the plan; a damaged, incomplete or
+        unrecorded checkpoint is reported and re-run."""
         if not self.resume or self.out is None:
             return None
         paths = _chunk_paths(self.out, k)
-        if not paths["summary"].exists():
+        record_path = _record_path(self.out, k)
+        if not record_path.exists() and not any(p.exists() for p in paths.values()):
             return None
-        try:
-            got = read_parquet_metadata(paths["summary"])
-        except Exception:               # noqa: BLE001
-            got = {}
-        if got and got.get("fingerprint") != self.fingerprint:
-            why = []
-            for key, label in (("version", "tisolar version"), ("chunk_size", "chunk_size")):
-                if key in got and got[key] != self.meta[key]:
-                    why.append(f"{label} {got[key]!r} there, {self.meta[key]!r} now")
-            raise StudyError(f"checkpoint {paths['summary']} belongs to another study or setting "
-                             f"(fingerprint {got.get('fingerprint')} ≠ {self.fingerprint}"
-                             + (f": {'; '.join(why)}" if why else "") + "); use a fresh --out, "
-                             "or run with the settings that wrote it")
-        summ, problem = self._read_checkpoint(k, paths)
+        record = read_record(record_path)
+        problem = None
+        if record is None:
+            problem = f"no readable record {record_path.name} (a write that was interrupted, or an older tisolar)"
+        elif record.get("fingerprint") != self.fingerprint:     # checked for the whole folder in plan_study
+            raise StudyError(f"checkpoint {record_path} belongs to another study or setting")
+        else:
+            tables, problem = self._read_checkpoint(k, paths, record)
         if problem is not None:
             if self.stream is not None:
                 self.stream.write(f"[{self.study.name}] checkpoint of shard {k + 1} is incomplete ({problem}): "
                                   "running it again\n")
             return None
-        long = pd.read_parquet(paths["timeseries"])
-        wear = pd.read_parquet(paths["wear"])
-        return Shard(k, self.starts[k], len(summ), summ, long, wear, worker="checkpoint", from_checkpoint=True)
+        return Shard(k, self.starts[k], len(tables["summary"]), tables["summary"], tables["timeseries"],
+                     tables["wear"], worker="checkpoint", from_checkpoint=True)
 
     def write_checkpoint(self, shard: Shard) -> None:
         if self.out is None or shard.from_checkpoint:
@@ -218,12 +229,39 @@ class StudyPlan:
         paths = _chunk_paths(self.out, shard.index)
         cmeta = dict(self.meta, chunk=shard.index, first_instance=shard.first, instance_count=shard.count)
         # every per-chunk file is written, empty or not, so that resume can tell complete from lost
-        ts = shard.timeseries if shard.timeseries is not None else pd.DataFrame(
-            columns=["instance", "t", "variable", "value"])
-        wear = shard.wear if shard.wear is not None else pd.DataFrame(columns=["instance", "angle_deg", "wear_depth"])
-        write_parquet(ts, paths["timeseries"], cmeta)
-        write_parquet(wear, paths["wear"], cmeta)
-        write_parquet(shard.summary, paths["summary"], cmeta)   # last: marks the chunk complete
+        tables = dict(summary=shard.summary,
+                      timeseries=shard.timeseries if shard.timeseries is not None else pd.DataFrame(
+                          columns=["instance", "t", "variable", "value"]),
+                      wear=shard.wear if shard.wear is not None else pd.DataFrame(
+                          columns=["instance", "angle_deg", "wear_depth"]))
+        for kind, frame in tables.items():
+            write_parquet(frame, paths[kind], cmeta)
+        # last: the record, with what each file must be, marks the chunk complete
+        write_record(dict(format=FORMAT, fingerprint=self.fingerprint, chunk=shard.index, first=shard.first,
+                          count=shard.count,
+                          files={kind: file_record(paths[kind], kind, frame) for kind, frame in tables.items()}),
+                     _record_path(self.out, shard.index))
+
+    def done_shards(self) -> int:
+        """How many shards have a checkpoint record in the folder (for the message after a fault)."""
+        if self.out is None:
+            return 0
+        return sum(1 for _ in (self.out / "chunks").glob("chunk_*.json"))
+
+    def complete(self, res, finish=None) -> None:
+        """Write the result's reductions (``finish``) and mark the folder's result complete,
+        removing what the previous result had written and this one did not."""
+        if self.manifest is None:
+            if finish is not None:
+                finish(res)
+            return
+        if finish is not None:
+            with self.manifest.recording():
+                finish(res)
+        removed = self.manifest.complete()
+        if removed and self.stream is not None:
+            self.stream.write(f"[{self.study.name}] removed {len(removed)} file(s) of the folder's previous result "
+                              f"that this one does not have: {', '.join(p.name for p in removed)}\n")
 
     def close(self) -> None:
         if self.holder is not None:
@@ -250,23 +288,66 @@ def plan_study(study: EnsembleStudy, out_dir=None, resume: bool = False, *, limi
                 base=str(study.base), overrides=study.overrides, chunk_size=study.chunk_size,
                 study_file=study.source, instance_count=n)
     out = Path(out_dir) if out_dir is not None else None
-    holder = None
+    holder = manifest = None
+    starts = list(range(0, n, study.chunk_size))
     if out is not None:
         from .outdir import OutDir
-        holder = OutDir(out, "study", identity=fp, force=force).acquire(name=study.name)
+        holder = OutDir(out, "study", identity=fp, force=force).acquire(name=study.name, mark=False)
         try:
-            (out / "chunks").mkdir(exist_ok=True)
-            if not resume and any((out / "chunks").glob("chunk_*_summary.parquet")):
-                raise StudyExistsError(f"{out / 'chunks'} holds checkpoints of an earlier run: pass --resume "
+            try:
+                old = Manifest.read(out)
+            except ResultError as e:
+                raise StudyError(str(e)) from None
+            chunks = out / "chunks"
+            if not resume and (any(chunks.glob("chunk_*")) if chunks.is_dir() else False):
+                raise StudyExistsError(f"{chunks} holds checkpoints of an earlier run: pass --resume "
                                       "to continue it, or choose another --out")
-            # the parameter table, once per study (not in every checkpoint's metadata)
-            params_file = out / "parameters.parquet"
-            if not (resume and params_file.exists()):
-                write_parquet(study.params.reset_index(drop=True), params_file, dict(meta))
+            if resume:
+                _check_folder_fingerprint(out, old, fp, meta)
+            holder.write_marker(study.name)
+            chunks.mkdir(exist_ok=True)
+            manifest = Manifest(out, "study", fp, dict(instance_count=n, chunk_size=study.chunk_size,
+                                                       chunks=len(starts), name=study.name,
+                                                       version=meta["version"]))
+            # the parameter table, once per study (not in every checkpoint's metadata); written
+            # anew on every start, so that a truncated or replaced one never outlives the plan
+            params_file = write_parquet(study.params.reset_index(drop=True), out / "parameters.parquet", dict(meta))
+            manifest.add(params_file, "parameters", study.params, input=True)
+            manifest.begin(old)
         except BaseException:
             holder.release()
             raise
-    return StudyPlan(study, list(range(0, n, study.chunk_size)), meta, out, resume, holder, stream)
+    return StudyPlan(study, starts, meta, out, resume, holder, stream, manifest)
+
+
+def _check_folder_fingerprint(out: Path, old: Manifest | None, fp: str, meta: dict) -> None:
+    """Before any work: every checkpoint and the folder's manifest belong to this study and
+    these settings (else a resume would re-run, shard by shard, what another study wrote)."""
+    def differences(got: dict) -> list[str]:
+        return [f"{label} {got[key]!r} there, {meta[key]!r} now"
+                for key, label in (("version", "tisolar version"), ("chunk_size", "chunk_size"))
+                if key in got and got[key] != meta[key]]
+
+    def refuse(where, theirs, why=()):
+        raise StudyError(f"{where} belongs to another study or setting (fingerprint {theirs} ≠ {fp}"
+                         + (f": {'; '.join(why)}" if why else "") + "); use a fresh --out, "
+                         "or run with the settings that wrote it")
+    if old is not None and old.job == "study" and old.identity not in (None, fp):
+        refuse(out / "manifest.json", old.identity, differences(old.plan))
+    for rec_path in sorted((out / "chunks").glob("chunk_*.json")):
+        rec = read_record(rec_path)
+        if rec is not None and rec.get("fingerprint") != fp:
+            refuse(rec_path, rec.get("fingerprint"))
+    for summ in sorted((out / "chunks").glob("chunk_*_summary.parquet")):
+        try:
+            got = read_parquet_metadata(summ)
+        except Exception:               # noqa: BLE001 - an unreadable file is re-run when its turn comes
+            continue
+        if got.get("fingerprint") not in (None, fp):
+            refuse(f"checkpoint {summ}", got.get("fingerprint"), differences(got))
+
+
+
 
 
 class ShardProgress:
@@ -328,5 +409,11 @@ def merge_shards(plan: StudyPlan, shards: Sequence[Shard], wall_time: float) -> 
     res = EnsembleResult(summary=summary, timeseries=ts, wear_profiles=wp, metadata=meta,
                          wall_time=wall_time, shards=shard_timing_table(shards))
     if plan.out is not None:
-        res.files = {"parameters": plan.out / "parameters.parquet", **res.save(plan.out)}
+        plan.manifest.merging()
+        with plan.manifest.recording():
+            res.files = {"parameters": plan.out / "parameters.parquet", **res.save(plan.out)}
+        for kind, frame in (("summary", res.summary), ("timeseries", res.timeseries),
+                            ("wear_profiles", res.wear_profiles)):
+            if kind in res.files:
+                plan.manifest.add(res.files[kind], kind, frame)
     return res

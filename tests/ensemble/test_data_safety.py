@@ -45,8 +45,8 @@ def test_resume_reruns_a_chunk_whose_file_is_missing_or_whose_rows_are_wrong(fin
     log = io.StringIO()
     res = run_ensemble(_study(2), out_dir=out, resume=True, progress=True, stream=log)
     text = log.getvalue()
-    assert "checkpoint of shard 2 is incomplete (missing chunk_00001_timeseries.parquet)" in text
-    assert "checkpoint of shard 3 is incomplete (holds" in text
+    assert "checkpoint of shard 2 is incomplete (chunk_00001_timeseries.parquet: missing)" in text
+    assert "checkpoint of shard 3 is incomplete (chunk_00002_summary.parquet: " in text
     shards = res.shards.set_index("shard")
     assert list(shards["from_checkpoint"]) == [True, False, False]
     pd.testing.assert_frame_equal(res.summary, finished[1].summary)
