@@ -2,8 +2,10 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import math
 import os
+import signal
 import sys
 from pathlib import Path
 
@@ -77,7 +79,11 @@ def _cmd_run(args) -> int:
     from .limits import check_job, estimate_job
     from .params import preset
     from .runner import simulate
-    p = preset(args.model, _overrides(args.set))
+    given = _overrides(args.set)
+    p = preset(args.model, given)
+    from .params.relevance import warn_inert
+    for key in given:
+        warn_inert(f"--set {key}", key, [p])
     if args.output_dt > args.t_end:
         raise UsageError(f"--output-dt {args.output_dt:g} s is longer than --t-end {args.t_end:g} s")
     check_job(estimate_job(instances=1, batch=1, t_end=args.t_end, output_dt=args.output_dt,
@@ -91,7 +97,9 @@ def _cmd_run(args) -> int:
     finally:
         holder.release()
     s = res.summary.iloc[0]
-    print(f"{args.model}: {s['status']} at t = {args.t_end} s; {int(s['steps'])} steps, "
+    when = (f"failed at t = {s['fail_time']:.6g} s ({s['fail_reason']})" if s["status"] == "failed"
+            else f"{s['status']} at t = {args.t_end} s")
+    print(f"{args.model}: {when}; {int(s['steps'])} steps, "
           f"{s['newton_per_step']:.2f} Newton iterations/step; wall {res.wall_time:.1f} s "
           f"(+{res.compile_time:.1f} s compile)")
     print(f"  max |body θ| = {s['max_abs_body_theta']:.3e} rad, max |latch torque| = "
@@ -165,7 +173,7 @@ def _cmd_ensemble(args) -> int:
               f"s per instance; table: {out / 'shards.csv'}")
     for f in dict.fromkeys(list(res.files.values()) + written):
         print(f"  wrote {f}")
-    return 0
+    return 0 if (s["status"] == "finished").any() else 1
 
 
 def _cmd_life(args) -> int:
@@ -355,6 +363,7 @@ def main(argv=None) -> int:
     from .limits import LimitError
     from .outdir import OutDirError
     from .params import ParamError
+    argv = list(argv) if argv is not None else sys.argv[1:]
     args = build_parser().parse_args(argv)
     if getattr(args, "quiet", False):
         # Taichi prints its banner on stdout when it is first imported
@@ -367,19 +376,42 @@ def main(argv=None) -> int:
     except ValueError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
+    from .files import WriteError
+    from .manifest import ResultError
     from .study import StudyError
     from .studyfile import StudyFileError
+    from .faults import Terminated, show_warning, terminate_as_interrupt, way_on
+    previous_term = terminate_as_interrupt()
+    import warnings
+    previous_show = warnings.showwarning
+    warnings.showwarning = show_warning
     try:
         return args.func(args)
     except (UsageError, ParamError, StudyFileError, StudyError, LimitError, OutDirError, ExprError,
-            FileExistsError, ConnectionError) as e:
+            FileExistsError, ConnectionError, ResultError) as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
+    except WriteError as e:
+        print(f"error: {e}; {way_on(args, argv)}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt as e:
+        what = "terminated (SIGTERM)" if isinstance(e, Terminated) else "interrupted (Ctrl-C)"
+        print(f"\nerror: {what}; {way_on(args, argv)}", file=sys.stderr)
+        return 143 if isinstance(e, Terminated) else 130
+    except BrokenPipeError:
+        # `tisolar params | head`: the reader has gone; say nothing more
+        with contextlib.suppress(OSError):
+            sys.stdout = open(os.devnull, "w")
+        return 0
     except ImportError as e:
         if "distributed" in str(e):
             print(f"error: {e}", file=sys.stderr)
             return 2
         raise
+    finally:
+        warnings.showwarning = previous_show
+        if previous_term is not None:
+            signal.signal(signal.SIGTERM, previous_term)
 
 
 if __name__ == "__main__":

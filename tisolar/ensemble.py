@@ -43,13 +43,31 @@ def run_ensemble(study: EnsembleStudy, *, arch: str | None = None, out_dir=None,
         dask_options: passed to :func:`tisolar.scaleout.run_on_dask` (``n_workers``,
             ``cpu_threads``, ``retries``).
     """
+    if not isinstance(study, EnsembleStudy):
+        raise TypeError(f"study: an EnsembleStudy is required, got {type(study).__name__}")
+    import pandas as pd
+    if not isinstance(study.params, pd.DataFrame):
+        raise StudyError(f"study.params: a pandas DataFrame is required, got {type(study.params).__name__}")
     arch = arch or study.arch
     stream = stream or sys.stderr
     if scheduler not in ("local", "dask"):
         raise ValueError(f"scheduler = {scheduler!r} is invalid: allowed 'local', 'dask'")
     if scheduler == "local" and (client is not None or address is not None or dask_options):
         raise ValueError("client/address/dask options need scheduler='dask'")
-    plan = plan_study(study, out_dir, resume, limits=limits, force=force, stream=stream)
+    owned_client = None
+    if scheduler == "dask" and address is not None:
+        if client is not None:
+            raise ValueError("give either client or address, not both")
+        # the scheduler is reached (or refused) before the folder is taken or anything written
+        from .scaleout import connect
+        client = owned_client = connect(address)
+        address = None
+    try:
+        plan = plan_study(study, out_dir, resume, limits=limits, force=force, stream=stream)
+    except BaseException:
+        if owned_client is not None:
+            owned_client.close()
+        raise
     try:
         t0 = time.perf_counter()
         if scheduler == "dask":
@@ -71,3 +89,5 @@ def run_ensemble(study: EnsembleStudy, *, arch: str | None = None, out_dir=None,
         return res
     finally:
         plan.close()
+        if owned_client is not None:
+            owned_client.close()

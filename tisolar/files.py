@@ -11,7 +11,20 @@ from typing import Callable
 
 import pandas as pd
 
-__all__ = ["write_atomic", "write_csv", "write_text", "write_parquet", "read_parquet_metadata", "read_parquet_units"]
+__all__ = ["WriteError", "write_atomic", "write_csv", "write_text", "write_parquet", "read_parquet_metadata", "read_parquet_units"]
+
+
+class WriteError(OSError):
+    """A file could not be written (disk full, quota, read-only, I/O error): the message names
+    the file; nothing of the write was kept (its temporary file is removed)."""
+
+    def __str__(self) -> str:
+        return str(self.strerror)
+
+
+def _write_error(path: Path, e: OSError) -> WriteError:
+    reason = e.strerror or str(e) or type(e).__name__
+    return WriteError(e.errno, f"cannot write {path}: {reason}")
 
 
 def _exclusive_temporary(path: Path) -> str:
@@ -40,14 +53,21 @@ def write_atomic(path: str | os.PathLike, write: Callable[[Path], object]) -> Pa
     is new; ``os.replace`` replaces a link at ``path`` itself, not what it points to), and two
     writers of one file never share a temporary file."""
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = _exclusive_temporary(path)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = _exclusive_temporary(path)
+    except FileExistsError:
+        raise
+    except OSError as e:
+        raise _write_error(path, e) from None
     try:
         write(Path(tmp))
         os.replace(tmp, path)
-    except BaseException:
+    except BaseException as e:
         with contextlib.suppress(FileNotFoundError):
             os.unlink(tmp)
+        if isinstance(e, OSError) and not isinstance(e, WriteError):
+            raise _write_error(path, e) from None
         raise
     for observe in list(_OBSERVERS):
         observe(path)

@@ -32,14 +32,11 @@ from typing import Callable
 import numpy as np
 import pandas as pd
 
-from .files import write_atomic, write_parquet
-from .study import StudyError
+from .files import write_parquet
+from .life_checkpoints import read_checkpoint, write_checkpoint
+from .study import LifeError
 
 __all__ = ["LifeSettings", "LifeResult", "LifeError", "extrapolate_wear", "run_life", "CYCLE_COLUMNS"]
-
-
-class LifeError(StudyError):
-    """A life study cannot run as asked."""
 
 
 @dataclass(frozen=True)
@@ -275,56 +272,6 @@ def _fingerprint(study, settings: LifeSettings) -> str:
     return hashlib.sha256(blob.encode()).hexdigest()[:16]
 
 
-def _write_checkpoint(folder: Path, state: dict, fp: str, bins: int) -> None:
-    from .manifest import FORMAT, file_record, write_record
-    k = int(state["updates"].max())
-    arrays = folder / f"update_{k:04d}.npz"
-    rows_file = folder / f"update_{k:04d}_rows.parquet"
-    rows = pd.DataFrame(state["rows"])
-    write_atomic(arrays, lambda tmp: np.savez(tmp, W=state["W"], cycles=state["cycles"], updates=state["updates"],
-                                              failed=state["failed"],
-                                              profiles=np.array(state["profiles"]).reshape(-1, bins)))
-    write_parquet(rows, rows_file, dict(fingerprint=fp))
-    # last: the record, with what both files must be, marks the update complete
-    write_record(dict(format=FORMAT, fingerprint=fp, update=k,
-                      files=dict(arrays=file_record(arrays, "arrays"), rows=file_record(rows_file, "rows", rows))),
-                 folder / f"update_{k:04d}.json")
-
-
-def _read_checkpoint(folder: Path, fp: str, n: int, bins: int, stream) -> dict | None:
-    """The latest complete checkpoint that matches its record, or None; a damaged one is
-    skipped (the one before is taken); one of another study is refused, before any work."""
-    from .manifest import check_file, read_record
-    records = {f: read_record(f) for f in folder.glob("update_*.json")}
-    for f, rec in sorted(records.items()):
-        if rec is not None and rec.get("fingerprint") != fp:
-            raise LifeError(f"{f} belongs to another life study (fingerprint {rec.get('fingerprint')} ≠ {fp}); "
-                            "choose another --out")
-    for f in sorted(folder.glob("update_*.npz"), reverse=True):
-        rows_file = f.with_name(f.stem + "_rows.parquet")
-        try:
-            rec = records.get(f.with_suffix(".json"))
-            if rec is None:
-                raise ValueError("no readable record (a write that was interrupted, or an older tisolar)")
-            for path, kind in ((f, "arrays"), (rows_file, "rows")):
-                why = check_file(path, rec["files"][kind])
-                if why is not None:
-                    raise ValueError(f"{path.name}: {why}")
-            with np.load(f) as z:
-                state = dict(W=z["W"].copy(), cycles=z["cycles"].copy(), updates=z["updates"].copy(),
-                             failed=z["failed"].copy(), profiles=list(z["profiles"].copy()))
-            state["rows"] = pd.read_parquet(rows_file).to_dict("records")
-            if state["W"].shape != (n, bins) or len(state["profiles"]) != len(state["rows"]):
-                raise ValueError("it does not match the study's instances")
-            return state
-        except LifeError:
-            raise
-        except Exception as e:           # a half-written or damaged checkpoint: take the one before
-            stream.write(f"[tisolar life] skipping damaged checkpoint {f.name} ({e})\n")
-            stream.flush()
-    return None
-
-
 def run_life(study, settings: LifeSettings, *, arch: str | None = None, out_dir=None, resume: bool = False,
              progress: bool = True, stream=None, force: bool = False, cycle=None,
              finish: Callable[["LifeResult"], object] | None = None) -> LifeResult:
@@ -361,7 +308,7 @@ def run_life(study, settings: LifeSettings, *, arch: str | None = None, out_dir=
                 if not resume:
                     raise LifeError(f"{ckpt} holds the checkpoints of an earlier run: pass --resume to continue "
                                     "it, or choose another --out")
-                state = _read_checkpoint(ckpt, fp, len(instances), bins, stream)
+                state = read_checkpoint(ckpt, fp, len(instances), bins, stream)
                 if state is not None and progress:
                     stream.write(f"[tisolar life] resuming after {int(state['updates'].max())} updates\n")
             holder.write_marker(study.name)
@@ -375,7 +322,7 @@ def run_life(study, settings: LifeSettings, *, arch: str | None = None, out_dir=
 
         def on_update(st):
             if ckpt is not None:
-                _write_checkpoint(ckpt, st, fp, bins)
+                write_checkpoint(ckpt, st, fp, bins)
             if progress:
                 frac = np.minimum(st["cycles"] / settings.cycles, 1).mean()
                 stream.write(f"[tisolar life] update {int(st['updates'].max())}: {frac:.1%} of the mission "

@@ -22,23 +22,12 @@ def random_members(spec, axes) -> bool:
     """Whether the members of a map's cells are random draws: the study samples ([sample]) and
     every other column it varies is one of the map's axes. Otherwise the members are a grid, and
     a spread, not a confidence interval, describes them."""
+    from .params.instance import column_path as _canonical
     from .params.table import NON_PARAMETER_COLUMNS
     params = spec.study.params
     varied = {_canonical(c) for c in params.columns if c not in NON_PARAMETER_COLUMNS and params[c].nunique() > 1}
     varied -= {_canonical(c) for c in spec.sampled}
     return bool(spec.sampled) and varied <= {_canonical(a) for a in axes if a}
-
-
-def _canonical(column: str) -> str:
-    """The parameter path a column names (an alias such as ``clearance`` → ``joint.clearance``)."""
-    from .params.fields import ParamError
-    from .params.instance import DERIVED_ALIASES, resolve_path
-    if column in DERIVED_ALIASES:
-        return DERIVED_ALIASES[column]
-    try:
-        return ".".join(resolve_path(column))
-    except ParamError:
-        return column
 
 
 def write_study_reductions(spec, res, out: Path) -> list[Path]:
@@ -49,6 +38,16 @@ def write_study_reductions(spec, res, out: Path) -> list[Path]:
     from .units import axis_label
     files = []
     s = design_rows(res.summary)
+    if not (s["status"] == "finished").any():
+        import warnings
+
+        from .study import StudyWarning
+        reasons = s["fail_reason"].value_counts()
+        warnings.warn(StudyWarning(
+            f"no instance of the study finished ({len(s)} failed: "
+            + ", ".join(f"{k} {v}" for k, v in reasons.items()) + "); its maps, statistics and indices "
+            "need finished instances and were not made (the summary says where each one stopped)"), stacklevel=2)
+        return files
     if "wear" in spec.maps:
         m = spec.maps["wear"]
         value = m.get("value", "max_wear_depth")

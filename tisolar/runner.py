@@ -1,7 +1,6 @@
 """Run a batch of instances to t_end, recording decimated outputs and running metrics."""
 from __future__ import annotations
 
-import math
 import sys
 import time
 from typing import Iterable, Sequence
@@ -34,6 +33,29 @@ def summary_metric_columns() -> list[str]:
 
 
 _TEMPERATURE_MAXIMA = ("T_up_root", "T_low_root", "dT_mean")
+
+NON_NUMERIC_SUMMARY_COLUMNS = ("model", "status", "fail_reason")
+"""Summary columns that are words (besides the parameters that are words, such as joint.kind)."""
+
+
+def metric_needs(column: str) -> str | None:
+    """What a model must have for summary column ``column`` to hold a value: ``"clearance"``
+    (a clearance joint), ``"fem"`` (the thermal FEM), ``"ledger"`` (metrics.energy_balance), or
+    None (every model has it)."""
+    from .dims import CONTACT_WORK_NAMES, LEDGER_WORK_NAMES
+    channel = column
+    for prefix in ("final_", "max_abs_late_", "max_abs_", "max_"):
+        if column.startswith(prefix):
+            channel = column[len(prefix):]
+            break
+    if column in ("impacts", "slip_distance", "max_wear_depth", "wear_peak_angle_deg", "wear_volume") \
+            or column in CONTACT_WORK_NAMES or channel in CLEARANCE_CHANNELS:
+        return "clearance"
+    if channel in TEMPERATURE_CHANNELS:
+        return "fem"
+    if column in LEDGER_WORK_NAMES or channel in ENERGY_CHANNELS:
+        return "ledger"
+    return None
 
 
 def _channel_available(model) -> np.ndarray:
@@ -116,9 +138,11 @@ def simulate(params: "InstanceParams | Sequence[InstanceParams] | pd.DataFrame",
     from .engine import capacity
     from .limits import check_job, estimate_job
     params = _as_instances(params)
-    for name, v in (("t_end", t_end), ("output_dt", output_dt)):
-        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or not v > 0:
-            raise ValueError(f"{name} = {v!r} must be a finite time > 0 [s]")
+    from .arguments import ArgumentError, real
+    try:
+        t_end, output_dt = real(t_end, "t_end", positive=True), real(output_dt, "output_dt", positive=True)
+    except ArgumentError as e:
+        raise ArgumentError(f"{e} (a finite time > 0 [s])") from None
     labels = _names(params, names)
     n = len(params)
     cap = capacity()
@@ -194,6 +218,8 @@ def _as_instances(params) -> list[InstanceParams]:
         return [params]
     if isinstance(params, pd.DataFrame):
         from .params.table import instances_from_table
+        if not len(params):
+            raise ValueError("params: the parameter table has no rows")
         return instances_from_table(params)
     if isinstance(params, (str, bytes)) or not isinstance(params, Iterable):
         raise TypeError(f"params: InstanceParams, a list of them or a parameter table (DataFrame) is "
@@ -323,6 +349,16 @@ def _summary(eng, params, labels, rec: np.ndarray, ts: pd.DataFrame, t_end: floa
     never = eng.model.encoded("metrics_late_window_start") > t_end
     late_cols = [f"max_abs_{m}" for m in METRIC_NAMES if m.startswith("late_")]
     summary.loc[never, late_cols] = np.nan
+    # an instance that failed before its first output time recorded nothing but its initial
+    # state: its metrics are unknown (NaN), not the initial state's zeros
+    later = ts.loc[ts["t"] > 0, "t"]
+    first_out = float(later.min()) if len(later) else t_end
+    nodata = (status == Status.FAILED) & (st.fail_time.to_numpy()[:n] < first_out)
+    if nodata.any():
+        result_cols = [c for c in summary.columns if c.startswith(("final_", "max_"))] + [
+            "impacts", "slip_distance", "wear_peak_angle_deg", "wear_volume", *WORK_NAMES]
+        summary[result_cols] = summary[result_cols].astype(float)
+        summary.loc[nodata, result_cols] = np.nan
     return summary
 
 

@@ -30,7 +30,7 @@ import uuid
 
 from .shards import Shard, ShardProgress, StudyPlan, run_shard
 
-__all__ = ["run_on_dask", "dask_shard_task", "require_distributed"]
+__all__ = ["run_on_dask", "dask_shard_task", "require_distributed", "connect", "parse_address"]
 
 _PROCESS_LOCK = threading.Lock()
 """Taichi's runtime and tisolar's engines are per process: one shard at a time per worker
@@ -55,24 +55,66 @@ def dask_shard_task(study, params, index: int, first: int, arch: str, cpu_thread
                          worker=f"{socket.gethostname()}:{os.getpid()}")
 
 
-def _connect(distributed, address: str, timeout: float = 10.0):
-    """A client of the scheduler at ``address``, or a ConnectionError saying why not, fast
-    (distributed itself retries for 30 s and then raises from deep inside)."""
+def parse_address(address: str) -> tuple[str, str, int]:
+    """``(scheme, host, port)`` of a scheduler address, or a ConnectionError naming the form."""
     from urllib.parse import urlsplit
-    u = urlsplit(address if "://" in address else f"tcp://{address}")
-    if u.scheme not in ("tcp", "tls") or not u.hostname or u.port is None:
-        raise ConnectionError(f"--address {address!r}: expected tcp://HOST:PORT or tls://HOST:PORT")
     try:
-        with socket.create_connection((u.hostname, u.port), timeout=timeout):
-            pass
+        u = urlsplit(address if "://" in address else f"tcp://{address}")
+        port = u.port
+    except ValueError:
+        port = None
+        u = None
+    if u is None or u.scheme not in ("tcp", "tls") or not u.hostname or port is None:
+        raise ConnectionError(f"--address {address!r}: expected tcp://HOST:PORT or tls://HOST:PORT")
+    return u.scheme, u.hostname, port
+
+
+def connect(address: str, timeout: float = 10.0):
+    """A client of the scheduler at ``address``, or a ConnectionError saying why not, within
+    about ``timeout`` seconds: distributed itself retries for 30 s and then raises from deep
+    inside, and waits for ever on a server that accepts the connection and says nothing."""
+    distributed = require_distributed()
+    scheme, host, port = parse_address(address)
+    try:
+        probe = socket.create_connection((host, port), timeout=timeout)
     except OSError as e:
         raise ConnectionError(f"cannot reach a Dask scheduler at {address} ({e.strerror or e}); is it running "
                               "and reachable from here?") from None
-    try:
-        return distributed.Client(address, timeout=timeout)
-    except (OSError, TimeoutError) as e:
+    with probe:
+        if scheme == "tcp":
+            # a Dask scheduler sends its handshake as soon as it accepts a connection
+            probe.settimeout(timeout)
+            try:
+                first = probe.recv(1)
+            except TimeoutError:
+                raise ConnectionError(f"{address} accepted a connection but sent nothing in {timeout:g} s: "
+                                      "not a Dask scheduler (is the port right?)") from None
+            except OSError as e:
+                raise ConnectionError(f"{address}: the connection failed ({e.strerror or e})") from None
+            if not first:
+                raise ConnectionError(f"{address} closed the connection at once: not a Dask scheduler")
+    # a server that answers with something else (an SSH banner) can still hold the client's
+    # handshake for ever: the client is made in a thread that is given up after the timeout
+    made: dict = {}
+
+    def make():
+        try:
+            made["client"] = distributed.Client(address, timeout=timeout)
+        except BaseException as e:      # noqa: BLE001 - handed to the caller below
+            made["error"] = e
+    worker = threading.Thread(target=make, daemon=True, name="tisolar-dask-connect")
+    worker.start()
+    worker.join(timeout + 5.0)
+    if worker.is_alive():
+        raise ConnectionError(f"{address} accepted a connection but did not complete a Dask handshake in "
+                              f"{timeout + 5.0:g} s: not a Dask scheduler (is the port right?)")
+    e = made.get("error")
+    if isinstance(e, Exception):      # an OSError, or a MemoryError from a banner read as a frame length
         raise ConnectionError(f"{address} accepted a connection but is not a Dask scheduler that answers "
                               f"({type(e).__name__}: {e})") from None
+    if e is not None:
+        raise e
+    return made["client"]
 
 
 def _local_cluster(distributed, n_workers: int | None, cpu_threads: int | None):
@@ -109,7 +151,7 @@ def run_on_dask(plan: StudyPlan, *, arch: str, client=None, address: str | None 
     threads = cpu_threads
     if client is None:
         if address is not None:
-            client = _connect(distributed, address)
+            client = connect(address)
         else:
             cluster, threads = _local_cluster(distributed, n_workers, cpu_threads)
             owned.append(cluster)

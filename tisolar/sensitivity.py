@@ -131,6 +131,8 @@ def sobol_indices(design: SaltelliDesign, y, *, level: float = 0.95, n_boot: int
     """First- and total-order Sobol indices of the output ``y`` (in the design's run order)
     with bootstrap intervals: columns ``input, S1, S1_low, S1_high, ST, ST_low, ST_high``.
     Runs whose output is NaN (a failed instance) drop their whole row of the design."""
+    from . import arguments as arg
+    level, n_boot = arg.level(level), arg.count(n_boot, "n_boot")
     f_a, f_b, f_ab = design.split(y)
     keep = np.isfinite(f_a) & np.isfinite(f_b) & np.all(np.isfinite(f_ab), axis=0)
     f_a, f_b, f_ab = f_a[keep], f_b[keep], f_ab[:, keep]
@@ -178,7 +180,10 @@ def first_order_given_data(table: pd.DataFrame, inputs: Sequence[str], output: s
     docstring), over the rows where inputs and output are finite: columns ``input, S1,
     S1_low, S1_high, rows``; the interval is Ŝ ± z·sd* over ``n_boot`` bootstrap resamples
     (module docstring)."""
-    cols = list(inputs) + [output]
+    from . import arguments as arg
+    level, n_boot = arg.level(level), arg.count(n_boot, "n_boot")
+    harmonics = arg.count(harmonics, "harmonics")
+    cols = arg.columns(table, list(inputs), "inputs") + arg.columns(table, output, "output")
     data = table[cols].apply(pd.to_numeric, errors="coerce").dropna()
     n = len(data)
     if n < 8 * harmonics:
@@ -206,7 +211,9 @@ def first_order_given_data(table: pd.DataFrame, inputs: Sequence[str], output: s
 def rank_correlations(table: pd.DataFrame, inputs: Sequence[str], output: str) -> pd.DataFrame:
     """Spearman's ρ and PRCC of ``output`` with each input, over the rows where all are finite."""
     from scipy import stats
-    cols = list(inputs) + [output]
+
+    from . import arguments as arg
+    cols = arg.columns(table, list(inputs), "inputs") + arg.columns(table, output, "output")
     data = table[cols].apply(pd.to_numeric, errors="coerce").dropna()
     ranks = data.rank().to_numpy()
     x, y = ranks[:, :-1], ranks[:, -1]
@@ -255,7 +262,10 @@ def noise_floor(summary: pd.DataFrame, output: str, *, level: float = 0.95) -> d
     ``noise_pairs``; NaN without pairs or variance."""
     from scipy import stats
 
+    from . import arguments as arg
     from .params.table import REPLICATE_COLUMN
+    level = arg.level(level)
+    arg.columns(summary, output, "output")
     nan = dict(noise_floor=np.nan, noise_floor_low=np.nan, noise_floor_high=np.nan, noise_pairs=0)
     if REPLICATE_COLUMN not in summary.columns:
         return nan

@@ -21,7 +21,7 @@ from .dims import PEAK_NAMES
 from .study import EnsembleResult, EnsembleStudy, StudyError, StudyExistsError
 
 __all__ = ["Shard", "StudyPlan", "plan_study", "run_shard", "merge_shards", "ShardProgress",
-           "shard_timing_table", "study_estimate", "study_summary_columns", "check_study_settings"]
+           "shard_timing_table"]
 
 
 def _record_path(out: Path, k: int) -> Path:
@@ -66,7 +66,13 @@ def run_shard(study: EnsembleStudy, params: list[InstanceParams], index: int, fi
     mets = instance_metrics(ts, settle_time=study.settle_time, attitude_threshold=study.attitude_threshold,
                             settle_by=study.settle_by if study.settle_by is not None else study.t_end)
     summ = summ.merge(mets, on="instance", how="left")
-    summ.loc[summ["status"] != "finished", "settled"] = False
+    failed = summ["status"] != "finished"
+    summ.loc[failed, "settled"] = False
+    # a run that stopped early has no settling time (it is 'stays settled to the end'); one
+    # that recorded nothing after t = 0 has no metrics at all
+    summ.loc[failed, "settling_time"] = float("nan")
+    nodata = failed & summ["max_abs_body_theta"].isna()
+    summ.loc[nodata, [c for c in mets.columns if c not in ("instance", "settled")]] = float("nan")
     long = pd.DataFrame(columns=["instance", "t", "variable", "value"])
     if study.timeseries_columns:
         every = max(1, int(round((study.timeseries_dt or study.output_dt) / study.output_dt)))
@@ -92,56 +98,6 @@ def _window_max(ts: pd.DataFrame, col: str, every: int) -> pd.Series:
     k = ts.groupby("instance").cumcount()
     block = (k + every - 1) // every          # frame 0 alone, then (1..every), (every+1..2 every), …
     return ts.groupby([ts["instance"], block])[col].transform("max")
-
-
-def study_estimate(study: EnsembleStudy):
-    """The study's estimated memory per shard, disk and wall time (:mod:`tisolar.limits`)."""
-    from .dims import OUTPUT_NAMES
-    from .limits import estimate_job
-    n = len(study.params)
-    base = study.base_params()
-    clear = float(base.joint.kind == "clearance")
-    if MODEL_COLUMN in study.params.columns:
-        from .params.presets import PRESETS
-        models = study.params[MODEL_COLUMN]
-        clear = float(models.map(lambda m: PRESETS.get(m, {}).get("joint.kind") == "clearance"
-                                 if isinstance(m, str) else base.joint.kind == "clearance").mean())
-    return estimate_job(instances=n, batch=min(study.chunk_size, max(n, 1)), t_end=study.t_end,
-                        output_dt=study.output_dt, output_count=len(OUTPUT_NAMES), clearance_fraction=clear,
-                        kept_channels=len(study.timeseries_columns or []), kept_dt=study.timeseries_dt)
-
-
-def study_summary_columns(study: EnsembleStudy) -> list[str]:
-    """The columns a study's summary will have: parameters (dotted paths and the table's own
-    column names), the run's counters and metrics and the study's instance metrics."""
-    from .runner import summary_metric_columns
-    from .tables import INSTANCE_METRIC_COLUMNS
-    return (list(study.params.columns) + list(study.base_params().flat()) + summary_metric_columns()
-            + list(INSTANCE_METRIC_COLUMNS))
-
-
-def check_study_settings(study: EnsembleStudy) -> None:
-    """Everything about a study that can be wrong before a row is looked at."""
-    import math
-    for name in ("t_end", "output_dt"):
-        v = getattr(study, name)
-        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or not v > 0:
-            raise StudyError(f"{name} = {v!r} is invalid: a finite number of seconds > 0 is required")
-    if isinstance(study.chunk_size, bool) or not isinstance(study.chunk_size, int) or study.chunk_size < 1:
-        raise StudyError(f"chunk_size = {study.chunk_size!r} is invalid: an integer >= 1 is required")
-    if study.timeseries_dt is not None and not (math.isfinite(study.timeseries_dt) and study.timeseries_dt > 0):
-        raise StudyError(f"outputs.timeseries_dt = {study.timeseries_dt!r} is invalid: a number > 0 is required")
-    if study.settle_by is not None and not math.isfinite(study.settle_by):
-        raise StudyError(f"settle_by = {study.settle_by!r} is invalid: a finite time [s] is required")
-    for name in ("settle_time", "attitude_threshold"):
-        v = getattr(study, name)
-        if not math.isfinite(v) or v < 0:
-            raise StudyError(f"{name} = {v!r} is invalid: a finite number >= 0 is required")
-    if study.timeseries_columns:
-        from .dims import SERIES_NAMES
-        bad = [c for c in study.timeseries_columns if c not in SERIES_NAMES]
-        if bad:
-            raise StudyError(f"outputs.timeseries: unknown channels {bad}; known: {', '.join(SERIES_NAMES)}")
 
 
 @dataclass
@@ -275,6 +231,7 @@ def plan_study(study: EnsembleStudy, out_dir=None, resume: bool = False, *, limi
     bounded memory, fix the shards, take the output folder and prepare the checkpoints."""
     from ._version import __version__
     from .limits import check_job
+    from .study_checks import check_study_settings, study_estimate
     check_study_settings(study)
     n = len(study.params)
     if n == 0:
@@ -339,6 +296,8 @@ def _check_folder_fingerprint(out: Path, old: Manifest | None, fp: str, meta: di
         if rec is not None and rec.get("fingerprint") != fp:
             refuse(rec_path, rec.get("fingerprint"))
     for summ in sorted((out / "chunks").glob("chunk_*_summary.parquet")):
+        if summ.with_name(summ.name.replace("_summary.parquet", ".json")).exists():
+            continue                    # the record is the authority: a foreign file under it is re-run
         try:
             got = read_parquet_metadata(summ)
         except Exception:               # noqa: BLE001 - an unreadable file is re-run when its turn comes
@@ -396,9 +355,9 @@ def merge_shards(plan: StudyPlan, shards: Sequence[Shard], wall_time: float) -> 
         summary["model"] = study.params[MODEL_COLUMN].to_numpy()
     # the user's own columns, exactly as given (an alias such as `clearance` beside the
     # derived `joint.clearance`, which is re-computed from the radii)
-    for col in study.params.columns:
-        if col not in summary.columns:
-            summary[col] = study.params[col].to_numpy()
+    extra = {col: study.params[col].to_numpy() for col in study.params.columns if col not in summary.columns}
+    if extra:
+        summary = pd.concat([summary, pd.DataFrame(extra, index=summary.index)], axis=1)
     series = [s.timeseries for s in shards if s.timeseries is not None and len(s.timeseries)]
     wears = [s.wear for s in shards if s.wear is not None and len(s.wear)]
     ts = pd.concat(series, ignore_index=True) if series else pd.DataFrame(

@@ -28,7 +28,14 @@ def mean_interval(x, level: float = 0.95, *, method: str = "t", n_boot: int = 20
             (percentile bootstrap of ``n_boot`` resamples, seeded).
     """
     from scipy import stats
-    v = np.asarray(x, float)
+
+    from . import arguments as arg
+    level = arg.level(level)
+    if method not in ("t", "bootstrap"):
+        raise arg.ArgumentError(f"method = {method!r} is invalid: allowed 't', 'bootstrap'")
+    if method == "bootstrap":
+        n_boot = arg.count(n_boot, "n_boot")
+    v = arg.sample(x)
     v = v[~np.isnan(v)]
     n = len(v)
     if n == 0:
@@ -52,7 +59,11 @@ def quantile_interval(x, q: float, level: float = 0.95):
     [X_(l), X_(u)] of order statistics with P(X_(l) ≤ ξ_q < X_(u)) ≥ level (binomial
     counts); a bound the sample is too small to give is NaN."""
     from scipy import stats
-    v = np.sort(np.asarray(x, float)[~np.isnan(np.asarray(x, float))])
+
+    from . import arguments as arg
+    q, level = arg.probability(q, "q"), arg.level(level)
+    v = arg.sample(x)
+    v = np.sort(v[~np.isnan(v)])
     n = len(v)
     if n == 0:
         return math.nan, math.nan, math.nan
@@ -69,9 +80,13 @@ def quantile_interval(x, q: float, level: float = 0.95):
 def wilson_interval(successes, n, level: float = 0.95):
     """Wilson score interval of a binomial proportion (vectorised): (low, high); NaN where n = 0."""
     from scipy import stats
-    z = stats.norm.ppf(0.5 + level / 2)
+
+    from . import arguments as arg
+    z = stats.norm.ppf(0.5 + arg.level(level) / 2)
     k = np.asarray(successes, float)
     n = np.asarray(n, float)
+    if np.any(k < 0) or np.any(k > n) or np.any(n < 0):
+        raise arg.ArgumentError("successes and n: 0 <= successes <= n is required")
     with np.errstate(divide="ignore", invalid="ignore"):
         safe = np.where(n > 0, n, 1.0)
         p = k / safe
@@ -87,7 +102,8 @@ def wilson_interval(successes, n, level: float = 0.95):
 def statistic(x, name: str, *, level: float = 0.95, threshold: float | None = None):
     """One named statistic of a sample with its interval: ``mean``, ``qNN`` (the NN-th
     percentile, e.g. ``q95``) or ``p_exceed`` (P(x > threshold), Wilson)."""
-    v = np.asarray(x, float)
+    from . import arguments as arg
+    v = arg.sample(x)
     v = v[~np.isnan(v)]
     if name == "mean":
         return mean_interval(v, level)
@@ -95,11 +111,12 @@ def statistic(x, name: str, *, level: float = 0.95, threshold: float | None = No
         return quantile_interval(v, int(name[1:]) / 100.0, level)
     if name == "p_exceed":
         if threshold is None:
-            raise ValueError("p_exceed needs a threshold")
+            raise arg.ArgumentError("p_exceed needs a threshold")
+        threshold = arg.real(threshold, "threshold")
         k, n = int(np.sum(v > threshold)), len(v)
         lo, hi = wilson_interval(k, n, level)
         return (k / n if n else math.nan), float(lo), float(hi)
-    raise ValueError(f"statistic {name!r} is invalid: allowed mean, qNN (e.g. q95), p_exceed")
+    raise arg.ArgumentError(f"statistic {name!r} is invalid: allowed mean, qNN (e.g. q95), p_exceed")
 
 
 def convergence_counts(n: int, first: int = 8) -> list[int]:
@@ -121,6 +138,10 @@ def convergence_table(summary: pd.DataFrame, columns: Sequence[str], *,
     Columns: ``metric, statistic, n, estimate, low, high, half_width_rel`` (the interval's
     half width over |estimate|: the relative precision the first n members give).
     """
+    from . import arguments as arg
+    arg.columns(summary, ["instance", "status"], "summary", numeric=False)
+    arg.columns(summary, columns, "columns")
+    level = arg.level(level)
     ok = summary[summary["status"] == "finished"].sort_values("instance")
     rows = []
     for c in columns:

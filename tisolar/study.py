@@ -16,11 +16,20 @@ from .files import write_csv, write_parquet
 from .params import InstanceParams, ParamError, preset
 from .params.table import instances_from_table
 
-__all__ = ["StudyError", "StudyExistsError", "EnsembleStudy", "EnsembleResult"]
+__all__ = ["StudyError", "LifeError", "StudyExistsError", "StudyWarning", "EnsembleStudy", "EnsembleResult"]
 
 
 class StudyError(ValueError):
     """A study cannot run as asked (a setting, or a folder holding another study's checkpoints)."""
+
+
+class LifeError(StudyError):
+    """A life study cannot run as asked."""
+
+
+class StudyWarning(UserWarning):
+    """A study ran, but part of what it was asked for could not be made (e.g. no instance
+    finished, so there is nothing to map)."""
 
 
 class StudyExistsError(StudyError, FileExistsError):
@@ -82,9 +91,31 @@ class EnsembleStudy:
         fp = self.fingerprint()
         if getattr(self, "_validated", None) == fp:
             return
-        self.base_params()
+        from .params.instance import conflicting_keys
+        for a, b, fld in conflicting_keys(self.overrides, [str(c) for c in self.params.columns]):
+            raise StudyError(f"overrides[{a!r}] and the table's column {b!r} both set {fld} (the column would "
+                             "win without a word); give it in one place")
+        base = self.base_params()
+        from .params.relevance import inert_reason, warn_inert
+        from .params.table import NON_PARAMETER_COLUMNS
+        for key in self.overrides:
+            warn_inert(f"overrides[{key!r}]", key, [base])
+        # a column warns when it has no effect on any row (a mixed-model table may set the
+        # friction of the rows whose joint has clearance and leave the others blank)
+        from .params.instance import column_path
+        columns = {str(c): column_path(str(c)) for c in self.params.columns if c not in NON_PARAMETER_COLUMNS}
+        inert = {c: set() for c in columns}
         for first in range(0, len(self.params), block):
-            self.instances(first, block)
+            rows = self.instances(first, block)
+            for c in [c for c in inert if inert[c] is not None]:
+                reasons = {inert_reason(p, columns[c]) for p in rows}
+                inert[c] = None if None in reasons else inert[c] | reasons
+        import warnings
+
+        from .params.relevance import inert_warning
+        for c, reasons in inert.items():
+            if reasons:
+                warnings.warn(inert_warning(f"the table's column {c!r}", columns[c], reasons), stacklevel=2)
         object.__setattr__(self, "_validated", fp)
 
     def fingerprint(self) -> str:

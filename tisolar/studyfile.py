@@ -22,7 +22,7 @@ import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .shards import check_study_settings, study_summary_columns
+from .study_checks import check_statistic_columns, check_study_settings, study_summary_columns
 from .study import EnsembleStudy
 from .sampling import SAMPLERS, distribution_from_dict, grid
 from .sampling import sample as draw_sample
@@ -197,6 +197,9 @@ def load_study(path, *, quick: bool = False, limits=None, overrides=None, n: int
     if settle_by is not None:
         settle_by = _number(f"{where}: settle_by", settle_by, nonneg=True)
     ov = {k: _param_value(f"{where} [overrides] {k}", v) for k, v in cfg.get("overrides", {}).items()}
+    from .params.instance import conflicting_keys
+    for a, b, fld in conflicting_keys(ov, overrides or {}):
+        raise StudyFileError(f"--set {b} and {where} [overrides] {a} both set {fld}; give it in one place")
     ov.update(overrides or {})
     outputs = cfg.get("outputs", {})
     ts_cols = outputs.get("timeseries")
@@ -276,6 +279,22 @@ def load_study(path, *, quick: bool = False, limits=None, overrides=None, n: int
         rows = rows * n_s * (len(dists) + 2 if sens else 1) + replicates
     elif n is not None:
         raise StudyFileError(f"{where}: --n needs a [sample] or [sensitivity] table")
+    # every parameter set in one place: a row's value would silently beat an override
+    per_row = [(f"[grid] {k}", k) for k in grid_axes]
+    if design_cfg:
+        per_row += [(f"[{label}.dists.{k}]", k) for k in dists]
+    if file_table is not None:
+        per_row += [(f"the table's column {k!r}", k) for k in file_table.columns]
+    ov_sources = {k: (f"--set {k}" if k in (overrides or {}) else f"[overrides] {k}") for k in ov}
+    for a, b, fld in conflicting_keys(ov, [k for _, k in per_row]):
+        src = next(label for label, k in per_row if k == b)
+        raise StudyFileError(f"{where}: {ov_sources[a]} and {src} both set {fld} (the row's value would win "
+                             "without a word); give it in one place")
+    for i, (la, ka) in enumerate(per_row):
+        for lb, kb in per_row[i + 1:]:
+            if conflicting_keys([ka], [kb]):
+                raise StudyFileError(f"{where}: {la} and {lb} both set {conflicting_keys([ka], [kb])[0][2]}; "
+                                     "give it in one place")
     if not grid_axes and not design_cfg and file_table is None:
         raise StudyFileError(f"{where}: give a [grid], a [sample], a [sensitivity] table or table = \"file\"")
     sens_outputs = []
@@ -326,6 +345,7 @@ def load_study(path, *, quick: bool = False, limits=None, overrides=None, n: int
     for c in list(mc.get("columns", [])) + list(mc.get("exceed", {})) + sens_outputs:
         if c not in known:
             raise StudyFileError(f"{where} [mc]: {c!r} is not a column of the summary" + _close(c, known))
+    check_statistic_columns(study, maps, mc, sens_outputs, where=where, error=StudyFileError)
     sensitivity = dict(design=design, outputs=sens_outputs) if design is not None else {}
     life = _life(where, cfg.get("life"), known) if "life" in cfg else {}
     return StudySpec(study=study, maps=maps, mc=mc, sensitivity=sensitivity,

@@ -69,12 +69,20 @@ def group_stats(summary: pd.DataFrame, by: Sequence[str], value: str,
     only), and — where the group's members are random draws — the mean's 95 % Student-t
     interval (``mean_lo``, ``mean_hi``; NaN below two members, and NaN for members that are a
     fixed grid, whose spread is ``min``–``max``); ``interval`` says which."""
+    from . import arguments as arg
     from .statistics import mean_interval
+    by = [by] if isinstance(by, str) else list(by)
+    arg.columns(summary, by + ["status"], "by", numeric=False)
+    arg.columns(summary, value, "value")
+    for q in quantiles:
+        arg.probability(q, "quantiles")
     ok = summary[summary["status"] == "finished"]
-    g = ok.groupby(list(by))[value]
+    g = ok.groupby(by)[value]
     out = pd.DataFrame({"mean": g.mean(), "std": g.std(), "count": g.count(), "min": g.min(), "max": g.max()})
     if random_members:
-        ci = g.apply(lambda v: pd.Series(mean_interval(v.to_numpy(float))[1:], index=["mean_lo", "mean_hi"])).unstack()
+        # one interval per group, made as a frame (an unstack fails on no groups at all)
+        ci = pd.DataFrame([mean_interval(v.to_numpy(float))[1:] for _, v in g], index=out.index,
+                          columns=["mean_lo", "mean_hi"])
         out["mean_lo"], out["mean_hi"] = ci["mean_lo"], ci["mean_hi"]
     else:
         out["mean_lo"] = out["mean_hi"] = float("nan")
@@ -98,6 +106,9 @@ def stability_map(summary: pd.DataFrame, x: str, y: str, settled: str = "settled
 
     Failed instances count as not settled.
     """
+    from . import arguments as arg
+    arg.columns(summary, [x, y], "x, y", numeric=False)
+    arg.columns(summary, settled, "settled")
     g = summary.groupby([x, y])
     out = pd.DataFrame({"count": g.size(), "settled": g[settled].sum()})
     out["fraction"] = out["settled"] / out["count"]
@@ -118,7 +129,14 @@ def mc_statistics(summary: pd.DataFrame, columns: Sequence[str],
     (``mean_low``, ``mean_high``; ``mean_ci_half`` its half width), the std, quantiles with
     distribution-free intervals (``qNN_low``, ``qNN_high``: NaN where n is too small to give
     one) and P(metric > threshold) with its Wilson interval (NaN for n = 0)."""
+    from . import arguments as arg
     from .statistics import mean_interval, quantile_interval, statistic
+    arg.columns(summary, "status", "summary", numeric=False)
+    arg.columns(summary, columns, "columns")
+    arg.columns(summary, list(exceed or {}), "exceed")
+    level = arg.level(level)
+    for q in quantiles:
+        arg.probability(q, "quantiles")
     ok = summary[summary["status"] == "finished"]
     rows = []
     for c in columns:

@@ -64,7 +64,7 @@ def test_checkpoints_carry_the_plan_not_the_table(finished):
     # the user's column is in the summary exactly as given, beside the parameter it sets
     assert res.summary["preload_angle"].tolist() == [2.0, 2.1, 2.2, 2.3, 2.4]
     # the columns a study file's maps are checked against are the columns a summary has
-    from tisolar.shards import study_summary_columns
+    from tisolar.study_checks import study_summary_columns
     assert set(res.summary.columns) == set(study_summary_columns(_study(2)))
 
 

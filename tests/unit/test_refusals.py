@@ -45,6 +45,10 @@ CLI_CASES = [
     (["ensemble", "MISSING"], "no such file"),
     (["ensemble", "FOLDER"], "is a folder"),
     (["ensemble", "BINARY"], "not a text (TOML) file"),
+    # one parameter set in two places: the row's value would win without a word
+    (["ensemble", "STUDY", "--set", "clearance=2e-4"], "--set clearance and [grid] clearance both set joint.sleeve_radius"),
+    (["ensemble", "STUDY", "--set", "joint.sleeve_radius=0.0102"], "both set joint.sleeve_radius"),
+    (["ensemble", "OVERRIDDEN", "--set", "preload_angle=2.0"], "--set preload_angle and"),
 ]
 
 # (study file text, text the error line must contain)
@@ -88,6 +92,20 @@ STUDY_CASES = [
     ("nme = 'x'\n" + GRID, "unknown key(s) 'nme'"),
     ("t_end = 1.0\n", "give a [grid], a [sample]"),
     ("[grid\n", "s.toml"),
+    ("[overrides]\nclearance = 2e-4\n" + GRID, "[overrides] clearance and [grid] clearance both set"),
+    ("[overrides]\npreload_angle = 2.0\n[sample]\nn = 4\n[sample.dists.'spring.preload_angle']\ndist = 'uniform'\n"
+     "lo = 1.0\nhi = 2.0\n", "[sample.dists.spring.preload_angle] both set spring.preload_angle"),
+    ("[grid]\npreload_angle = [1.5]\n[sample]\nn = 4\nnoise_replicates = 0\n[sample.dists.'spring.preload_angle']\n"
+     "dist = 'uniform'\nlo = 1.0\nhi = 2.0\n", "[grid] preload_angle and [sample.dists.spring.preload_angle]"),
+    # statistics of a word, or of a metric no instance's model has: refused now, not after the run
+    ("base = 'CJ-M'\n" + GRID + "[mc]\ncolumns = ['status']\n", "[mc] columns = 'status': it is a word"),
+    ("base = 'CJ-M'\n" + GRID + "[mc]\ncolumns = ['joint.kind']\n", "it is a word"),
+    ("base = 'CJ-M'\n" + GRID + "[maps.wear]\nx = 'clearance'\nvalue = 'fail_reason'\n", "value = 'fail_reason'"),
+    ("base = 'IJ-M'\n[grid]\npreload_angle = [1.5]\n[mc]\ncolumns = ['max_wear_depth']\n",
+     "only a model with a clearance joint"),
+    ("base = 'IJ-M'\n[grid]\npreload_angle = [1.5]\n[mc]\ncolumns = ['max_abs_dT_root']\n", "the thermal FEM"),
+    ("base = 'IJ-M'\n[grid]\npreload_angle = [1.5]\n[maps.wear]\nx = 'preload_angle'\n",
+     "[maps.wear] value (default) = 'max_wear_depth'"),
 ]
 
 
@@ -123,7 +141,9 @@ def test_bad_arguments_are_refused_before_any_work(argv, match, tmp_path, capsys
     (tmp_path / "study.toml").write_text(GRID)
     (tmp_path / "folder").mkdir()
     (tmp_path / "binary.toml").write_bytes(b"\x00\x01\xff\xfe")
-    names = {"STUDY": "study.toml", "MISSING": "missing.toml", "FOLDER": "folder", "BINARY": "binary.toml"}
+    (tmp_path / "overridden.toml").write_text("[overrides]\npreload_angle = 2.1\n" + GRID)
+    names = {"STUDY": "study.toml", "MISSING": "missing.toml", "FOLDER": "folder", "BINARY": "binary.toml",
+             "OVERRIDDEN": "overridden.toml"}
     argv = [str(tmp_path / names[a]) if a in names else a for a in argv] + ["--out", str(tmp_path / "out")]
     _refused(argv, tmp_path, capsys, match)
 

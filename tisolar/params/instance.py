@@ -12,11 +12,37 @@ from .sections import (SECTION_TYPES, BodyParams, ControllerParams, DriveParams,
                        MetricsParams)
 
 __all__ = ["InstanceParams", "SectionProperties", "section_properties", "param_paths",
-           "resolve_path", "DERIVED_ALIASES"]
+           "resolve_path", "DERIVED_ALIASES", "column_path", "field_set_by", "conflicting_keys"]
 
 DERIVED_ALIASES = {"clearance": "joint.clearance", "joint.clearance": "joint.clearance",
                    "joint_clearance": "joint.clearance"}
 """Keys that are not fields but set one: ``clearance`` c [m] sets ``joint.sleeve_radius`` = R_p + c."""
+
+
+def column_path(column: str) -> str:
+    """The parameter path a column names (an alias such as ``clearance`` → ``joint.clearance``);
+    a column that names no parameter is returned as it is."""
+    if column in DERIVED_ALIASES:
+        return DERIVED_ALIASES[column]
+    try:
+        return ".".join(resolve_path(column))
+    except ParamError:
+        return column
+
+
+def field_set_by(key: str) -> str:
+    """The field a key sets: its path, or for ``clearance`` the sleeve radius it sets."""
+    path = column_path(key)
+    return "joint.sleeve_radius" if path == "joint.clearance" else path
+
+
+def conflicting_keys(first, second) -> list[tuple[str, str, str]]:
+    """``(key in first, key in second, field)`` for every field that keys of both set."""
+    by_field = {}
+    for k in first:
+        by_field.setdefault(field_set_by(str(k)), k)
+    return [(by_field[field_set_by(str(k))], k, field_set_by(str(k))) for k in second
+            if field_set_by(str(k)) in by_field]
 
 
 @dataclass(frozen=True)

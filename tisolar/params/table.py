@@ -26,6 +26,8 @@ NON_PARAMETER_COLUMNS = (MODEL_COLUMN, REPLICATE_COLUMN)
 
 def _value(v):
     # numpy scalars → Python scalars so the dataclass validation sees plain types
+    if isinstance(v, (list, tuple, dict, set)) or (hasattr(v, "ndim") and getattr(v, "ndim", 0) > 0):
+        raise ParamError(f"{v!r} is invalid: one value per cell is required, not a {type(v).__name__}")
     return v.item() if hasattr(v, "item") else v
 
 
@@ -46,8 +48,15 @@ def instances_from_table(table: "pd.DataFrame", *, base: InstanceParams | str | 
         base = InstanceParams()
     elif isinstance(base, str):
         base = preset(base)
+    if not isinstance(table, pd.DataFrame):
+        raise ParamError(f"table: a pandas DataFrame is required, got {type(table).__name__}")
+    dup = sorted({str(c) for c in table.columns[table.columns.duplicated()]})
+    if dup:
+        raise ParamError(f"columns {dup} appear more than once; each parameter needs one column")
     cols = [c for c in table.columns if c not in NON_PARAMETER_COLUMNS]
     for c in cols:
+        if not isinstance(c, str):
+            raise ParamError(f"column {c!r}: a parameter name (a string) is required")
         if c in DERIVED_ALIASES:
             continue
         try:
@@ -60,7 +69,14 @@ def instances_from_table(table: "pd.DataFrame", *, base: InstanceParams | str | 
             start = base
             if MODEL_COLUMN in table.columns and isinstance(row[MODEL_COLUMN], str):
                 start = preset(row[MODEL_COLUMN])
-            ov = {c: _value(row[c]) for c in cols if not (isinstance(row[c], float) and pd.isna(row[c]))}
+            ov = {}
+            for c in cols:
+                if isinstance(row[c], float) and pd.isna(row[c]):
+                    continue
+                try:
+                    ov[c] = _value(row[c])
+                except ParamError as e:
+                    raise ParamError(f"column {c!r}: {e}") from None
             out.append(start.replace(ov))
         except ParamError as e:
             raise ParamError(f"row {row_no} (index {idx!r}): {e}") from None
