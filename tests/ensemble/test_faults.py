@@ -429,3 +429,40 @@ def test_a_refused_life_resume_releases_its_folder(tmp_path):
     with pytest.raises(LifeError, match="--resume"):
         run_life(study, LifeSettings(cycles=10), out_dir=out, progress=False, cycle=lambda a, w: None)
     OutDir(out, "life").acquire().release()       # the lock is not kept by this process
+
+
+def test_a_life_study_survives_a_full_disk_and_a_damaged_update(tmp_path, monkeypatch):
+    from test_life import _groove_cycle, _synthetic_study
+
+    from tisolar.files import WriteError
+    from tisolar.life import LifeSettings, run_life
+    settings = LifeSettings(cycles=5e6, max_update_fraction=0.02)
+    ref = run_life(_synthetic_study(), settings, cycle=_groove_cycle([]), progress=False)
+    out = tmp_path / "life"
+    # writes: the manifest, then per update its rows and its record (the arrays are written
+    # directly): the 7th write is update 3's record, so updates 1 and 2 are complete
+    _fail_at(monkeypatch, 6, lambda: OSError(errno.ENOSPC, "No space left on device"))
+    with pytest.raises(WriteError, match="No space left on device"):
+        run_life(_synthetic_study(), settings, cycle=_groove_cycle([]), out_dir=out, progress=False)
+    monkeypatch.undo()
+    _no_temporaries(out)
+    with pytest.raises(ResultError, match="did not finish"):
+        load(out)
+    # update 3 has no record; the latest complete one (2) damaged: update 1 is taken
+    updates = sorted((out / "life").glob("update_*.npz"))
+    assert [u.name for u in updates] == ["update_0001.npz", "update_0002.npz", "update_0003.npz"]
+    assert not (out / "life" / "update_0003.json").exists()
+    updates[1].write_bytes(updates[1].read_bytes()[:50])
+    log = io.StringIO()
+    res = run_life(_synthetic_study(), settings, cycle=_groove_cycle([]), out_dir=out, resume=True, progress=True,
+                   stream=log)
+    text = log.getvalue()
+    assert "skipping damaged checkpoint update_0003.npz (no readable record" in text, text
+    assert "skipping damaged checkpoint update_0002.npz (update_0002.npz: " in text, text
+    assert "resuming after 1 updates" in text
+    pd.testing.assert_frame_equal(res.updates, ref.updates)
+    back = load(out)
+    pd.testing.assert_frame_equal(back.profiles, ref.profiles)
+    (out / "life_summary.parquet").write_bytes(b"x")
+    with pytest.raises(ResultError, match="life_summary.parquet"):
+        load(out)
