@@ -23,8 +23,6 @@ def load(path):
         FileNotFoundError: no tisolar result in the folder.
         tisolar.manifest.ResultError: the result did not finish, or a file is not the one written.
     """
-    import pandas as pd
-
     from .manifest import Manifest
     out = Path(path)
     if not out.is_dir():
@@ -33,28 +31,32 @@ def load(path):
     if manifest is None:
         return _load_unchecked(out)
     manifest.require_complete()
+    from .files import read_parquet_metadata
+    return _result(manifest.job, manifest.read_table, lambda name: name in manifest.files,
+                   lambda name: read_parquet_metadata(manifest.checked_path(name)))
+
+
+def _result(job: str, read, has, meta_of):
+    """The result object of a folder from its files: ``read(name)`` a table, ``has(name)``
+    whether the result has that file, ``meta_of(name)`` a Parquet file's tisolar metadata."""
+    import pandas as pd
 
     def table(name, columns):
-        return manifest.read_table(name) if name in manifest.files else pd.DataFrame(columns=columns)
+        return read(name) if has(name) else pd.DataFrame(columns=columns)
 
-    def meta_of(name):
-        from .files import read_parquet_metadata
-        return read_parquet_metadata(manifest.checked_path(name))
-
-    if manifest.job == "life":
+    if job == "life":
         from .life import LifeResult
         meta = meta_of("life_summary.parquet")
-        tables = {k: manifest.read_table(f"life_{k}.parquet") for k in ("updates", "profiles", "summary")}
+        tables = {k: read(f"life_{k}.parquet") for k in ("updates", "profiles", "summary")}
         return LifeResult(**tables, metadata=meta, wall_time=float(meta.get("wall_time_s", 0.0)))
     meta = meta_of("summary.parquet")
-    summary = manifest.read_table("summary.parquet")
+    summary = read("summary.parquet")
     wear = table("wear_profiles.parquet", ["instance", "angle_deg", "wear_depth"])
-    if manifest.job == "study":
+    if job == "study":
         from .study import EnsembleResult
-        shards = manifest.read_table("shards.csv") if "shards.csv" in manifest.files else pd.DataFrame()
         return EnsembleResult(summary=summary, timeseries=table("timeseries.parquet", ["instance", "t", "variable", "value"]),
                               wear_profiles=wear, metadata=meta, wall_time=float(meta.get("wall_time", 0.0)),
-                              shards=shards)
+                              shards=table("shards.csv", []))
     from .results import SimulationResult
     return SimulationResult(summary=summary, timeseries=table("timeseries.parquet", ["instance", "t"]),
                             wear_profiles=wear, wall_time=float(meta.get("wall_time", 0.0)),
@@ -69,38 +71,19 @@ def _load_unchecked(out: Path):
 
     from .files import read_parquet_metadata
     from .outdir import MARKER_NAME
-    if (out / "life_summary.parquet").is_file() or (out / "summary.parquet").is_file():
-        warnings.warn(f"{out}: no manifest.json (written by an older tisolar): its files cannot be checked",
-                      stacklevel=3)
     if (out / "life_summary.parquet").is_file():
-        from .life import LifeResult
-        meta = read_parquet_metadata(out / "life_summary.parquet")
-        tables = {k: pd.read_parquet(out / f"life_{k}.parquet") for k in ("updates", "profiles", "summary")}
-        return LifeResult(**tables, metadata=meta, wall_time=float(meta.get("wall_time_s", 0.0)))
-    summary_file = out / "summary.parquet"
-    if not summary_file.is_file():
+        job = "life"
+    elif (out / "summary.parquet").is_file():
+        kind = None
+        if (out / MARKER_NAME).is_file():
+            try:
+                kind = json.loads((out / MARKER_NAME).read_text()).get("kind")
+            except ValueError:
+                kind = None
+        job = "study" if kind == "study" or "fingerprint" in read_parquet_metadata(out / "summary.parquet") else "run"
+    else:
         raise FileNotFoundError(f"{out}: no summary.parquet (not a finished tisolar run or study)")
-    kind = None
-    if (out / MARKER_NAME).is_file():
-        try:
-            kind = json.loads((out / MARKER_NAME).read_text()).get("kind")
-        except ValueError:
-            kind = None
-    meta = read_parquet_metadata(summary_file)
-    summary = pd.read_parquet(summary_file)
-
-    def table(name, columns):
-        f = out / name
-        return pd.read_parquet(f) if f.is_file() else pd.DataFrame(columns=columns)
-
-    wear = table("wear_profiles.parquet", ["instance", "angle_deg", "wear_depth"])
-    if kind == "study" or "fingerprint" in meta:
-        from .study import EnsembleResult
-        shards = pd.read_csv(out / "shards.csv") if (out / "shards.csv").is_file() else pd.DataFrame()
-        return EnsembleResult(summary=summary, timeseries=table("timeseries.parquet", ["instance", "t", "variable", "value"]),
-                              wear_profiles=wear, metadata=meta, wall_time=float(meta.get("wall_time", 0.0)),
-                              shards=shards)
-    from .results import SimulationResult
-    return SimulationResult(summary=summary, timeseries=table("timeseries.parquet", ["instance", "t"]),
-                            wear_profiles=wear, wall_time=float(meta.get("wall_time", 0.0)),
-                            compile_time=float(meta.get("compile_time", 0.0)), metadata=meta)
+    warnings.warn(f"{out}: no manifest.json (written by an older tisolar): its files cannot be checked",
+                  stacklevel=3)
+    return _result(job, lambda name: pd.read_parquet(out / name) if name.endswith(".parquet") else pd.read_csv(out / name),
+                   lambda name: (out / name).is_file(), lambda name: read_parquet_metadata(out / name))

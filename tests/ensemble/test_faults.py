@@ -23,7 +23,7 @@ from tisolar import load
 from tisolar.cli import main
 from tisolar.ensemble import EnsembleStudy, StudyError, run_ensemble
 from tisolar.files import write_parquet
-from tisolar.manifest import MANIFEST_NAME, Manifest, ResultError
+from tisolar.manifest import Manifest, ResultError
 
 ROOT = Path(__file__).parents[2]
 KINDS = ("summary", "timeseries", "wear")
@@ -466,3 +466,10 @@ def test_a_life_study_survives_a_full_disk_and_a_damaged_update(tmp_path, monkey
     (out / "life_summary.parquet").write_bytes(b"x")
     with pytest.raises(ResultError, match="life_summary.parquet"):
         load(out)
+
+
+def test_a_folder_of_an_older_tisolar_loads_with_a_warning(reference, tmp_path):
+    out = _copy(reference[0], tmp_path / "s")
+    (out / "manifest.json").unlink()
+    with pytest.warns(UserWarning, match="no manifest.json"):
+        _same(load(out), reference[1])
