@@ -238,3 +238,28 @@ def plot_input_scatter(summary, inputs, output: str, path, *, output_label: str,
         ax.ticklabel_format(axis="both", style="sci", scilimits=(-2, 3))
     axes[0, 0].set_ylabel(output_label)
     return save(fig, path)
+
+
+def plot_morris(table, path, *, output_label: str) -> Path:
+    """Morris screening: σ against μ* of each input's elementary effects, μ* with its bootstrap
+    interval; inputs near the origin can be dropped, those far along σ act non-linearly or in
+    interaction (σ/μ* > 1 above the dashed line)."""
+    fig, axes = figure(1, 1, size=(5.6, 4.2))
+    ax = axes[0, 0]
+    m, sd = table["mu_star"].to_numpy(float), table["sigma"].to_numpy(float)
+    err = np.vstack([m - table["mu_star_low"].to_numpy(float), table["mu_star_high"].to_numpy(float) - m])
+    ax.errorbar(m, sd, xerr=np.clip(err, 0, None), fmt="o", capsize=3)
+    for x, y, name in zip(m, sd, table["input"]):
+        ax.annotate(name, (x, y), textcoords="offset points", xytext=(4, 4), fontsize=8)
+    top = float(np.nanmax(np.concatenate([m + np.clip(err[1], 0, None), sd]))) if len(m) else 1.0
+    ax.plot([0, top], [0, top], "k--", lw=0.7, label="σ = μ*")
+    ax.set_xlim(0, top * 1.1 or 1.0)
+    ax.set_ylim(0, top * 1.1 or 1.0)
+    ax.set_xlabel("μ* (mean |elementary effect|)")
+    ax.set_ylabel("σ (spread of the effects)")
+    n = int(table["trajectories"].iloc[0]) if len(table) else 0
+    ax.set_title(f"Morris screening of {output_label}\n({n} trajectories; bars: bootstrap 95 % interval of μ*)",
+                 fontsize=9)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    return save(fig, path)

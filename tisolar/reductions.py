@@ -95,6 +95,9 @@ def write_study_reductions(spec, res, out: Path) -> list[Path]:
             files += _first_order(s, spec.sampled, outputs, out, floors)
     if spec.sensitivity:
         files += _sobol(s, spec.sensitivity, out, floors)
+    if spec.surrogate:
+        from .study_analyses import write_surrogate
+        files += write_surrogate(spec, s, out)
     return files
 
 
@@ -179,6 +182,9 @@ def _sobol(s, sens: dict, out: Path, floors: dict) -> list[Path]:
     from .sensitivity import sobol_indices
     from .units import axis_label
     design = sens["design"]
+    from .screening import MorrisDesign
+    if isinstance(design, MorrisDesign):
+        return _morris(s, sens, out)
     files, tabs = [], []
     ordered = s.sort_values("instance")
     for o in sens["outputs"]:
@@ -190,4 +196,26 @@ def _sobol(s, sens: dict, out: Path, floors: dict) -> list[Path]:
                                         output_label=axis_label(o),
                                         input_labels={k: axis_label(k) for k in design.inputs}))
     files.insert(0, write_csv(pd.concat(tabs, ignore_index=True), out / "sobol_indices.csv"))
+    return files
+
+
+def _morris(s, sens: dict, out: Path) -> list[Path]:
+    """μ*, σ of each output's elementary effects (``morris_indices.csv``) and their plot."""
+    import pandas as pd
+
+    from .plotting import plot_morris
+    from .units import axis_label
+    design = sens["design"]
+    ordered = s.sort_values("instance")
+    files, tabs = [], []
+    for o in sens["outputs"]:
+        y = ordered[o].where(ordered["status"] == "finished").to_numpy(float)
+        try:
+            tab = design.analyze(y, seed=0).assign(output=o)
+        except ValueError:
+            continue          # too few complete trajectories
+        tabs.append(tab)
+        files.append(plot_morris(tab, out / f"morris_{o}.png", output_label=axis_label(o)))
+    if tabs:
+        files.insert(0, write_csv(pd.concat(tabs, ignore_index=True), out / "morris_indices.csv"))
     return files

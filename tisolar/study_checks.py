@@ -93,17 +93,20 @@ def check_study_settings(study: EnsembleStudy) -> None:
 
 
 def check_statistic_columns(study: EnsembleStudy, maps: dict, mc: dict, sens_outputs, *, where: str,
-                            error=StudyError) -> None:
+                            error=StudyError, others=()) -> None:
     """The values that a study file's reductions take statistics of are numbers its models
     have (checked now, not after the whole study has run): ``error(message)`` otherwise."""
     valued = [(f"[maps.{m}] value", spec["value"]) for m, spec in maps.items() if "value" in spec]
     valued += [("[mc] columns", c) for c in mc.get("columns", [])] + [("[mc.exceed]", c) for c in mc.get("exceed", {})]
-    valued += [("[sensitivity] outputs", c) for c in sens_outputs]
+    valued += [("[sensitivity] outputs", c) for c in sens_outputs] + list(others)
     if "wear" in maps and "value" not in maps["wear"]:
         valued.append(("[maps.wear] value (default)", "max_wear_depth"))
     if mc and "columns" not in mc:
         valued.append(("[mc] columns (default)", "max_wear_depth"))
+    known = set(study_summary_columns(study))
     for label, c in valued:
+        if c not in known:
+            raise error(f"{where} {label} = {c!r}: not a column of the summary")
         why = statistic_column_problem(study, c)
         if why is not None:
             raise error(f"{where} {label} = {c!r}: {why}")

@@ -4,7 +4,8 @@ Top-level keys: ``name, arch, base, t_end, output_dt, chunk_size, seed, settle_t
 attitude_threshold, settle_by, table`` and the tables ``[overrides]``, ``[grid]``,
 ``[sample]`` (``method`` = one of :data:`tisolar.sampling.SAMPLERS`, ``n``,
 ``[sample.dists.<param>]``), ``[sensitivity]`` (``method = "sobol"``, ``n``, ``outputs``,
-``[sensitivity.dists.<param>]``: a Saltelli design; both with ``noise_replicates``, the
+``[sensitivity.dists.<param>]``: a Saltelli design, or ``method = "morris"`` with ``n``
+trajectories on ``levels`` (4) values: Morris screening; both with ``noise_replicates``, the
 replicate pairs of the noise floor, :data:`NOISE_REPLICATES` by default, 0 for none, and none
 for a sample crossed with a grid), ``[outputs]`` (``timeseries``,
 ``timeseries_dt``), ``[maps.wear]``, ``[maps.stability]``, ``[mc]`` (``columns``,
@@ -24,6 +25,7 @@ from pathlib import Path
 
 from .study_checks import check_statistic_columns, check_study_settings, study_summary_columns
 from .study import EnsembleStudy
+from .study_analyses import SURROGATE_KEYS, parse_surrogate
 from .sampling import SAMPLERS, distribution_from_dict, grid
 from .sampling import sample as draw_sample
 
@@ -40,11 +42,12 @@ class StudyFileError(ValueError):
 
 _TOP = {"name", "arch", "base", "t_end", "output_dt", "chunk_size", "seed", "settle_time",
         "attitude_threshold", "settle_by", "overrides", "grid", "sample", "table", "sensitivity", "outputs",
-        "maps", "mc", "life", "quick"}
+        "maps", "mc", "life", "quick", "surrogate"}
 _TABLES = {"sample": {"method", "n", "dists", "noise_replicates"},
-           "sensitivity": {"method", "n", "dists", "outputs", "noise_replicates"},
+           "sensitivity": {"method", "n", "dists", "outputs", "noise_replicates", "levels"},
            "outputs": {"timeseries", "timeseries_dt"},
            "maps": {"wear", "stability"}, "mc": {"columns", "exceed"},
+           "surrogate": SURROGATE_KEYS,
            "life": {"cycles", "max_update_fraction", "max_updates", "smoothing_deg", "conformity_margin", "x", "y"}}
 _MAP_KEYS = {"x", "y", "value"}
 
@@ -61,6 +64,10 @@ class StudySpec:
     """The inputs drawn from distributions ([sample] or [sensitivity]): the rank measures' inputs."""
     life: dict = field(default_factory=dict)
     """``settings`` (:class:`tisolar.life.LifeSettings`) and the map axes ``x``, ``y`` of a [life] study."""
+    dists: dict = field(default_factory=dict)
+    """The sampled inputs' distributions (:mod:`tisolar.sampling`)."""
+    surrogate: dict = field(default_factory=dict)
+    """The checked ``[surrogate]`` table (:mod:`tisolar.study_analyses`)."""
 
 
 def _check_keys(where: str, d: dict, allowed: set):
@@ -197,9 +204,10 @@ def load_study(path, *, quick: bool = False, limits=None, overrides=None, n: int
     if settle_by is not None:
         settle_by = _number(f"{where}: settle_by", settle_by, nonneg=True)
     ov = {k: _param_value(f"{where} [overrides] {k}", v) for k, v in cfg.get("overrides", {}).items()}
-    from .params.instance import conflicting_keys
-    for a, b, fld in conflicting_keys(ov, overrides or {}):
-        raise StudyFileError(f"--set {b} and {where} [overrides] {a} both set {fld}; give it in one place")
+    from .params.instance import first_conflict
+    clash = first_conflict([(f"{where} [overrides] {k}", k) for k in ov] + [(f"--set {k}", k) for k in overrides or {}])
+    if clash:
+        raise StudyFileError(f"{clash[1]} and {clash[0]} both set {clash[2]}; give it in one place")
     ov.update(overrides or {})
     outputs = cfg.get("outputs", {})
     ts_cols = outputs.get("timeseries")
@@ -244,10 +252,11 @@ def load_study(path, *, quick: bool = False, limits=None, overrides=None, n: int
     if sens and grid_axes:
         raise StudyFileError(f"{where}: a [sensitivity] design cannot be crossed with a [grid]")
     design_cfg = sample or sens
+    dists: dict = {}
     if design_cfg:
         label = "sample" if sample else "sensitivity"
         method = design_cfg.get("method", "lhs" if sample else "sobol")
-        allowed = SAMPLERS if sample else ("sobol",)
+        allowed = SAMPLERS if sample else ("sobol", "morris")
         if method not in allowed:
             raise StudyFileError(f"{where} [{label}] method = {method!r} is invalid: allowed "
                                  + ", ".join(map(repr, allowed)))
@@ -257,7 +266,6 @@ def load_study(path, *, quick: bool = False, limits=None, overrides=None, n: int
         if method == "lhs-maximin" and n_s > 2000:
             raise StudyFileError(f"{where} [sample] method = 'lhs-maximin' is for n <= 2000 (it compares all "
                                  "pairs); use 'lhs-cd' for larger samples")
-        dists = {}
         for k, v in _table(f"{where} [{label}.dists]", design_cfg.get("dists", {})).items():
             spec = _table(f"{where} [{label}.dists.{k}]", v)
             spec = {kk: (vv if kk == "dist" else _number(f"{where} [{label}.dists.{k}] {kk}", vv))
@@ -276,25 +284,17 @@ def load_study(path, *, quick: bool = False, limits=None, overrides=None, n: int
             raise StudyFileError(f"{where} [{label}] noise_replicates: a sample crossed with a [grid] has no index "
                                  "tables to give a noise floor to; set noise_replicates = 0 or drop the grid")
         replicates = min(replicates, n_s)
-        rows = rows * n_s * (len(dists) + 2 if sens else 1) + replicates
+        rows = rows * n_s * ((len(dists) + (2 if method == "sobol" else 1)) if sens else 1) + replicates
     elif n is not None:
         raise StudyFileError(f"{where}: --n needs a [sample] or [sensitivity] table")
     # every parameter set in one place: a row's value would silently beat an override
-    per_row = [(f"[grid] {k}", k) for k in grid_axes]
-    if design_cfg:
-        per_row += [(f"[{label}.dists.{k}]", k) for k in dists]
-    if file_table is not None:
-        per_row += [(f"the table's column {k!r}", k) for k in file_table.columns]
-    ov_sources = {k: (f"--set {k}" if k in (overrides or {}) else f"[overrides] {k}") for k in ov}
-    for a, b, fld in conflicting_keys(ov, [k for _, k in per_row]):
-        src = next(label for label, k in per_row if k == b)
-        raise StudyFileError(f"{where}: {ov_sources[a]} and {src} both set {fld} (the row's value would win "
+    sources = [(f"--set {k}" if k in (overrides or {}) else f"[overrides] {k}", k) for k in ov]
+    sources += [(f"[grid] {k}", k) for k in grid_axes] + [(f"[{label}.dists.{k}]", k) for k in dists]
+    sources += [(f"the table's column {k!r}", k) for k in (file_table.columns if file_table is not None else [])]
+    clash = first_conflict(sources)
+    if clash:
+        raise StudyFileError(f"{where}: {clash[0]} and {clash[1]} both set {clash[2]} (one of them would win "
                              "without a word); give it in one place")
-    for i, (la, ka) in enumerate(per_row):
-        for lb, kb in per_row[i + 1:]:
-            if conflicting_keys([ka], [kb]):
-                raise StudyFileError(f"{where}: {la} and {lb} both set {conflicting_keys([ka], [kb])[0][2]}; "
-                                     "give it in one place")
     if not grid_axes and not design_cfg and file_table is None:
         raise StudyFileError(f"{where}: give a [grid], a [sample], a [sensitivity] table or table = \"file\"")
     sens_outputs = []
@@ -320,8 +320,13 @@ def load_study(path, *, quick: bool = False, limits=None, overrides=None, n: int
         t = draw_sample(method, dists, n_s, seed)
         tables.append(add_noise_replicates(t, dists, replicates) if replicates else t)
     if sens:
+        from .screening import morris_design
         from .sensitivity import saltelli_design
-        design = saltelli_design(dists, n_s, seed)
+        try:
+            design = saltelli_design(dists, n_s, seed) if method == "sobol" else morris_design(
+                dists, n_s, seed, levels=sens.get("levels", 4))
+        except (ImportError, ValueError) as e:
+            raise StudyFileError(f"{where} [sensitivity]: {e}") from None
         tables.append(add_noise_replicates(design.table[design.inputs], dists, replicates))
     table = tables[0]
     if len(tables) == 2:
@@ -345,11 +350,17 @@ def load_study(path, *, quick: bool = False, limits=None, overrides=None, n: int
     for c in list(mc.get("columns", [])) + list(mc.get("exceed", {})) + sens_outputs:
         if c not in known:
             raise StudyFileError(f"{where} [mc]: {c!r} is not a column of the summary" + _close(c, known))
-    check_statistic_columns(study, maps, mc, sens_outputs, where=where, error=StudyFileError)
+    surrogate = {}
+    if "surrogate" in cfg:
+        surrogate = parse_surrogate(where, cfg["surrogate"], sampled=bool(sample), crossed=bool(grid_axes),
+                                    default_outputs=mc.get("columns", []), error=StudyFileError)
+    check_statistic_columns(study, maps, mc, sens_outputs, where=where, error=StudyFileError,
+                            others=[("[surrogate] outputs", c) for c in surrogate.get("outputs", [])])
     sensitivity = dict(design=design, outputs=sens_outputs) if design is not None else {}
     life = _life(where, cfg.get("life"), known) if "life" in cfg else {}
     return StudySpec(study=study, maps=maps, mc=mc, sensitivity=sensitivity,
-                     sampled=list(dists) if design_cfg else [], life=life)
+                     sampled=list(dists) if design_cfg else [], life=life,
+                     dists=dict(dists) if design_cfg else {}, surrogate=surrogate)
 
 
 def _life(where: str, cfg: dict, known: set) -> dict:

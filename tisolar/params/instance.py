@@ -12,7 +12,8 @@ from .sections import (SECTION_TYPES, BodyParams, ControllerParams, DriveParams,
                        MetricsParams)
 
 __all__ = ["InstanceParams", "SectionProperties", "section_properties", "param_paths",
-           "resolve_path", "DERIVED_ALIASES", "column_path", "field_set_by", "conflicting_keys"]
+           "resolve_path", "DERIVED_ALIASES", "column_path", "field_set_by", "conflicting_keys",
+           "first_conflict"]
 
 DERIVED_ALIASES = {"clearance": "joint.clearance", "joint.clearance": "joint.clearance",
                    "joint_clearance": "joint.clearance"}
@@ -43,6 +44,18 @@ def conflicting_keys(first, second) -> list[tuple[str, str, str]]:
         by_field.setdefault(field_set_by(str(k)), k)
     return [(by_field[field_set_by(str(k))], k, field_set_by(str(k))) for k in second
             if field_set_by(str(k)) in by_field]
+
+
+def first_conflict(sources) -> tuple[str, str, str] | None:
+    """``(label, label, field)`` of the first two of ``sources`` — ``(label, key)`` pairs, in
+    order — whose keys set one field; None when every field is set once."""
+    seen: dict[str, str] = {}
+    for label, key in sources:
+        fld = field_set_by(str(key))
+        if fld in seen:
+            return seen[fld], label, fld
+        seen[fld] = label
+    return None
 
 
 @dataclass(frozen=True)
