@@ -1,4 +1,4 @@
-"""Command line: ``tisolar run | validate | ensemble | paper | presets | params``."""
+"""Command line: ``tisolar run | validate | ensemble | life | paper | presets | params``."""
 from __future__ import annotations
 
 import argparse
@@ -234,6 +234,9 @@ def _cmd_params(args) -> int:
         for f in dataclasses.fields(cls):
             m = f.metadata
             print(f"{sec}.{f.name:22s} {f.default!r:>22}  [{m['unit']}]  {m['doc']}")
+    # the keys that are not fields but set one
+    print(f"{'clearance':30s} {'(derived)':>22}  [m]  radial clearance c: sets joint.sleeve_radius = "
+          "joint.pin_radius + c (alias joint.clearance)")
     return 0
 
 

@@ -33,10 +33,13 @@ def load(path):
     manifest.require_complete()
     from .files import read_parquet_metadata
     return _result(manifest.job, manifest.read_table, lambda name: name in manifest.files,
-                   lambda name: read_parquet_metadata(manifest.checked_path(name)))
+                   lambda name: read_parquet_metadata(manifest.checked_path(name)), list(manifest.files))
 
 
-def _result(job: str, read, has, meta_of):
+_MAIN_TABLES = {"summary.parquet", "timeseries.parquet", "wear_profiles.parquet", "shards.csv", "parameters.parquet"}
+
+
+def _result(job: str, read, has, meta_of, names=()):
     """The result object of a folder from its files: ``read(name)`` a table, ``has(name)``
     whether the result has that file, ``meta_of(name)`` a Parquet file's tisolar metadata."""
     import pandas as pd
@@ -54,9 +57,14 @@ def _result(job: str, read, has, meta_of):
     wear = table("wear_profiles.parquet", ["instance", "angle_deg", "wear_depth"])
     if job == "study":
         from .study import EnsembleResult
+        # every other table of the result, by name (a map's Parquet file wins over its CSV twin)
+        reductions = {}
+        for name in sorted(names, key=lambda n: n.endswith(".parquet")):
+            if name not in _MAIN_TABLES and "/" not in name and name.endswith((".csv", ".parquet")):
+                reductions[Path(name).stem] = read(name)
         return EnsembleResult(summary=summary, timeseries=table("timeseries.parquet", ["instance", "t", "variable", "value"]),
                               wear_profiles=wear, metadata=meta, wall_time=float(meta.get("wall_time", 0.0)),
-                              shards=table("shards.csv", []))
+                              shards=table("shards.csv", []), reductions=reductions)
     from .results import SimulationResult
     return SimulationResult(summary=summary, timeseries=table("timeseries.parquet", ["instance", "t"]),
                             wear_profiles=wear, wall_time=float(meta.get("wall_time", 0.0)),
@@ -86,4 +94,5 @@ def _load_unchecked(out: Path):
     warnings.warn(f"{out}: no manifest.json (written by an older tisolar): its files cannot be checked",
                   stacklevel=3)
     return _result(job, lambda name: pd.read_parquet(out / name) if name.endswith(".parquet") else pd.read_csv(out / name),
-                   lambda name: (out / name).is_file(), lambda name: read_parquet_metadata(out / name))
+                   lambda name: (out / name).is_file(), lambda name: read_parquet_metadata(out / name),
+                   [p.name for p in out.iterdir() if p.is_file()])

@@ -184,7 +184,7 @@ def plot_convergence(table, path, *, labels: dict | None = None) -> Path:
                 continue
             e = d[d["statistic"] == s]
             l, = ax.plot(e["n"], e["estimate"], "o-", ms=3, lw=1.0, label=s)
-            ax.fill_between(e["n"], e["low"], e["high"], color=l.get_color(), alpha=0.2)
+            ax.fill_between(e["n"], e["estimate_low"], e["estimate_high"], color=l.get_color(), alpha=0.2)
         ax.set_xscale("log", base=2)
         ax.set_xlabel("members used, n [-]")
         ax.set_ylabel((labels or {}).get(m, m))

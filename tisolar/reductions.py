@@ -78,6 +78,9 @@ def write_study_reductions(spec, res, out: Path) -> list[Path]:
                                   label="mean settling time [s]",
                                   title=f"time after which |θ| stays ≤ {spec.study.attitude_threshold:g} rad\n"
                                         "(mean over the members that got there; blank: none did)"))
+    if getattr(spec, "cells", None):
+        # a sample crossed with a grid: its members are a sample of each cell, not of the study
+        return files + _per_cell_statistics(spec, s, out)
     if spec.mc:
         cols = spec.mc.get("columns", ["max_wear_depth"])
         st = mc_statistics(s, cols, spec.mc.get("exceed"))
@@ -95,7 +98,7 @@ def write_study_reductions(spec, res, out: Path) -> list[Path]:
             files += _first_order(s, spec.sampled, outputs, out, floors)
     if spec.sensitivity:
         files += _sobol(s, spec.sensitivity, out, floors)
-    if spec.surrogate:
+    if getattr(spec, "surrogate", None):
         from .study_analyses import write_surrogate
         files += write_surrogate(spec, s, out)
     return files
@@ -218,4 +221,48 @@ def _morris(s, sens: dict, out: Path) -> list[Path]:
         files.append(plot_morris(tab, out / f"morris_{o}.png", output_label=axis_label(o)))
     if tabs:
         files.insert(0, write_csv(pd.concat(tabs, ignore_index=True), out / "morris_indices.csv"))
+    return files
+
+
+def _per_cell(s, cells, table_of):
+    """``table_of(members)`` for the members of each grid cell, with the cell's values as the
+    first columns (cells whose table cannot be made, too few members, are left out)."""
+    import pandas as pd
+    tabs = []
+    for key, members in s.groupby(list(cells), sort=True):
+        key = key if isinstance(key, tuple) else (key,)
+        try:
+            tab = table_of(members)
+        except ValueError:
+            continue
+        for c, v in reversed(list(zip(cells, key))):
+            tab.insert(0, c, v)
+        tabs.append(tab)
+    return pd.concat(tabs, ignore_index=True) if tabs else None
+
+
+def _per_cell_statistics(spec, s, out: Path) -> list[Path]:
+    """The Monte Carlo statistics, their convergence and the rank measures of a sample crossed
+    with a grid, per cell (``mc_statistics.csv`` … with the grid's columns first): pooling the
+    cells would mix the grid's own spread into every statistic. No pooled plots are drawn."""
+    import pandas as pd
+
+    from .sensitivity import rank_correlations
+    from .statistics import convergence_table
+    from .tables import mc_statistics
+    files, cells = [], spec.cells
+    cols = spec.mc.get("columns", ["max_wear_depth"]) if spec.mc else []
+    exceed = spec.mc.get("exceed") if spec.mc else None
+    if cols:
+        for name, table_of in (("mc_statistics", lambda m: mc_statistics(m, cols, exceed)),
+                               ("mc_convergence", lambda m: convergence_table(m, cols, exceed=exceed))):
+            tab = _per_cell(s, cells, table_of)
+            if tab is not None:
+                files.append(write_csv(tab, out / f"{name}.csv"))
+        ok = s[s["status"] == "finished"]
+        inputs = [k for k in spec.sampled if k in ok.columns]
+        ranks = _per_cell(ok, cells, lambda m: pd.concat([rank_correlations(m, inputs, o).assign(output=o)
+                                                         for o in cols], ignore_index=True))
+        if ranks is not None and ok.groupby(list(cells)).size().min() >= 4:
+            files.append(write_csv(ranks, out / "rank_correlations.csv"))
     return files

@@ -148,6 +148,9 @@ class EnsembleResult:
     shards: pd.DataFrame = field(default_factory=pd.DataFrame)
     files: dict = field(default_factory=dict)
     """What :meth:`save` wrote (name → path), when the study had an ``out_dir``."""
+    reductions: dict = field(default_factory=dict)
+    """The study's reduction tables by name (``mc_statistics``, ``wear_map``, ``sobol_indices``,
+    ``chaos_indices`` …), as :func:`tisolar.load` reads them back from the folder."""
 
     def save(self, out_dir) -> dict[str, Path]:
         out = Path(out_dir)

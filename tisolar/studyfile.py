@@ -62,6 +62,8 @@ class StudySpec:
     """``design`` (:class:`tisolar.sensitivity.SaltelliDesign`) and ``outputs`` of a [sensitivity] study."""
     sampled: list = field(default_factory=list)
     """The inputs drawn from distributions ([sample] or [sensitivity]): the rank measures' inputs."""
+    cells: list = field(default_factory=list)
+    """The [grid] axes a [sample] is crossed with: statistics are taken per cell, never pooled."""
     life: dict = field(default_factory=dict)
     """``settings`` (:class:`tisolar.life.LifeSettings`) and the map axes ``x``, ``y`` of a [life] study."""
     dists: dict = field(default_factory=dict)
@@ -360,7 +362,8 @@ def load_study(path, *, quick: bool = False, limits=None, overrides=None, n: int
     life = _life(where, cfg.get("life"), known) if "life" in cfg else {}
     return StudySpec(study=study, maps=maps, mc=mc, sensitivity=sensitivity,
                      sampled=list(dists) if design_cfg else [], life=life,
-                     dists=dict(dists) if design_cfg else {}, surrogate=surrogate)
+                     dists=dict(dists) if design_cfg else {}, surrogate=surrogate,
+                     cells=list(grid_axes) if sample and grid_axes else [])
 
 
 def _life(where: str, cfg: dict, known: set) -> dict:
@@ -395,24 +398,11 @@ def _close(name: str, known) -> str:
 
 def _read_table(path: Path, name: str, where: str):
     """A parameter table from CSV or Parquet, relative to the study file."""
-    import pandas as pd
-    f = (path.parent / name) if not Path(name).is_absolute() else Path(name)
-    if not f.is_file():
-        raise StudyFileError(f"{where}: table = {name!r}: no such file ({f})")
+    from .params.table import read_parameter_table
     try:
-        if f.suffix.lower() == ".csv":
-            t = pd.read_csv(f)
-        elif f.suffix.lower() in (".parquet", ".pq"):
-            t = pd.read_parquet(f)
-        else:
-            raise StudyFileError(f"{where}: table = {name!r}: a .csv or .parquet file is required")
-    except StudyFileError:
-        raise
-    except Exception as e:          # noqa: BLE001 - whatever the reader raises, say which file
-        raise StudyFileError(f"{where}: table = {name!r}: cannot read it ({type(e).__name__}: {e})") from None
-    if len(t) == 0:
-        raise StudyFileError(f"{where}: table = {name!r} has no rows")
-    return t
+        return read_parameter_table((path.parent / name) if not Path(name).is_absolute() else Path(name))
+    except ValueError as e:
+        raise StudyFileError(f"{where}: table = {name!r}: {e}") from None
 
 
 def _output_count() -> int:

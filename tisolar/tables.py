@@ -67,7 +67,7 @@ def group_stats(summary: pd.DataFrame, by: Sequence[str], value: str,
                 quantiles: Sequence[float] = (0.1, 0.5, 0.9), *, random_members: bool = True) -> pd.DataFrame:
     """Mean, std, count, min, max and quantiles of ``value`` per group (finished instances
     only), and — where the group's members are random draws — the mean's 95 % Student-t
-    interval (``mean_lo``, ``mean_hi``; NaN below two members, and NaN for members that are a
+    interval (``mean_low``, ``mean_high``; NaN below two members, and NaN for members that are a
     fixed grid, whose spread is ``min``–``max``); ``interval`` says which."""
     from . import arguments as arg
     from .statistics import mean_interval
@@ -82,10 +82,10 @@ def group_stats(summary: pd.DataFrame, by: Sequence[str], value: str,
     if random_members:
         # one interval per group, made as a frame (an unstack fails on no groups at all)
         ci = pd.DataFrame([mean_interval(v.to_numpy(float))[1:] for _, v in g], index=out.index,
-                          columns=["mean_lo", "mean_hi"])
-        out["mean_lo"], out["mean_hi"] = ci["mean_lo"], ci["mean_hi"]
+                          columns=["mean_low", "mean_high"])
+        out["mean_low"], out["mean_high"] = ci["mean_low"], ci["mean_high"]
     else:
-        out["mean_lo"] = out["mean_hi"] = float("nan")
+        out["mean_low"] = out["mean_high"] = float("nan")
     out["interval"] = CI_MEMBERS if random_members else SPREAD_MEMBERS
     for q in quantiles:
         out[f"q{int(round(q * 100)):02d}"] = g.quantile(q)
@@ -114,10 +114,10 @@ def stability_map(summary: pd.DataFrame, x: str, y: str, settled: str = "settled
     out["fraction"] = out["settled"] / out["count"]
     if random_members:
         lo, hi = wilson_interval(out["settled"], out["count"])
-        out["fraction_lo"], out["fraction_hi"] = lo, hi
+        out["fraction_low"], out["fraction_high"] = lo, hi
         out["interval"] = "95 % Wilson interval (random members)"
     else:
-        out["fraction_lo"] = out["fraction_hi"] = float("nan")
+        out["fraction_low"] = out["fraction_high"] = float("nan")
         out["interval"] = SPREAD_MEMBERS
     return out.reset_index()
 
@@ -150,6 +150,6 @@ def mc_statistics(summary: pd.DataFrame, columns: Sequence[str],
             row[key], row[f"{key}_low"], row[f"{key}_high"] = quantile_interval(v, q, level)
         if exceed and c in exceed:
             p, plo, phi = statistic(v, "p_exceed", level=level, threshold=exceed[c])
-            row.update(threshold=exceed[c], p_exceed=p, p_exceed_lo=plo, p_exceed_hi=phi)
+            row.update(threshold=exceed[c], p_exceed=p, p_exceed_low=plo, p_exceed_high=phi)
         rows.append(row)
     return pd.DataFrame(rows)

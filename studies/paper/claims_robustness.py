@@ -115,7 +115,7 @@ def summarise(by_member: pd.DataFrame) -> pd.DataFrame:
         reaches = bool(np.isfinite(lo) and hi >= lo_band and lo <= hi_band) if len(g) > 1 else \
             bool(lo_band <= gm <= hi_band)
         rows.append(dict(reading=reading, ratio=name, what=what, members=int(g["value"].notna().sum()),
-                         geo_mean=gm, low=lo, high=hi, min=float(g["value"].min()), max=float(g["value"].max()),
+                         geo_mean=gm, geo_mean_low=lo, geo_mean_high=hi, min=float(g["value"].min()), max=float(g["value"].max()),
                          paper=paper, band_low=lo_band, band_high=hi_band, reaches_paper=reaches))
     return pd.DataFrame(rows)
 
@@ -134,13 +134,13 @@ def plot_ratios(table: pd.DataFrame, path: Path) -> Path:
         t = table[table["ratio"] == name].set_index("reading").reindex(readings)
         y = np.arange(len(readings))
         gm = t["geo_mean"].to_numpy()
-        err = np.vstack([gm - t["low"].to_numpy(), t["high"].to_numpy() - gm])
+        err = np.vstack([gm - t["geo_mean_low"].to_numpy(), t["geo_mean_high"].to_numpy() - gm])
         ax.errorbar(gm, y, xerr=np.nan_to_num(np.clip(err, 0, None)), fmt="o", ms=3, capsize=2,
                     label="geometric mean, 95 % interval over members")
         ax.scatter(t["min"], y, marker="|", color="k", s=20, label="member min / max")
         ax.scatter(t["max"], y, marker="|", color="k", s=20)
         lo_band, hi_band = CLAIM_RATIOS[name][2]
-        data = t[["low", "high", "min", "max", "geo_mean"]].to_numpy(float)
+        data = t[["geo_mean_low", "geo_mean_high", "min", "max", "geo_mean"]].to_numpy(float)
         data = data[np.isfinite(data) & (data > 0)]
         finite = [b for b in (lo_band, hi_band) if 0 < b < math.inf]
         x_lo = min([*data, *finite]) / 2 if len(data) or finite else 0.1
@@ -243,7 +243,7 @@ def main(argv=None) -> int:
           f"the clearance models), t_end {t_end:g} s: wall {wall:.1f} s (+ compile {compile_s:.1f} s); "
           f"{out / 'claim_ratios.csv'}")
     with pd.option_context("display.width", 200, "display.max_columns", 20):
-        print(ratios[["reading", "ratio", "members", "geo_mean", "low", "high", "paper", "reaches_paper"]]
+        print(ratios[["reading", "ratio", "members", "geo_mean", "geo_mean_low", "geo_mean_high", "paper", "reaches_paper"]]
               .to_string(index=False))
     return 0
 

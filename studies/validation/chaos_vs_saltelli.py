@@ -5,7 +5,7 @@ that a Saltelli design needs n (d + 2) runs for?
 Reads a finished ``studies/sensitivity_clearance_first_order.toml`` folder (its design rows,
 not the noise replicates), fits a chaos per output (:func:`tisolar.surrogate.chaos_indices`:
 degrees 2–5 tried, the best 10-fold cross-validated Q2 used, 200 bootstrap refits for the
-intervals) and writes ``chaos_vs_saltelli.csv``; with ``--saltelli`` (the Saltelli study's
+intervals) and writes ``chaos_vs_saltelli.csv`` and the second-order indices ``chaos_pairs.csv``; with ``--saltelli`` (the Saltelli study's
 ``sobol_indices.csv``) its S_T and intervals are joined and each input marked where the two
 intervals overlap.
 
@@ -41,12 +41,13 @@ def main(argv=None) -> int:
     spec = load_study(ROOT / "studies" / "sensitivity_clearance_first_order.toml")
     s = design_rows(load(args.sample).summary)
     s = s[s["status"] == "finished"]
-    rows = []
+    rows, pairs = [], []
     for o in OUTPUTS:
         t0 = time.perf_counter()
         r = chaos_indices(s, spec.sampled, o, spec.dists, degrees=(2, 3, 4, 5), n_boot=args.n_boot)
         rows.append(r.indices.assign(output=o, degree=r.degree, Q2=r.q2, rows=r.rows,
                                      wall_s=time.perf_counter() - t0))
+        pairs.append(r.pairs.assign(output=o, degree=r.degree, Q2=r.q2))
         print(f"{o}: degree {r.degree}, Q2 = {r.q2:.3f}, {r.rows} rows, {time.perf_counter() - t0:.1f} s")
     tab = pd.concat(rows, ignore_index=True)
     if args.saltelli:
@@ -58,6 +59,9 @@ def main(argv=None) -> int:
     out.mkdir(parents=True, exist_ok=True)
     print(tab.round(3).to_string())
     print(f"wrote {write_csv(tab, out / 'chaos_vs_saltelli.csv')}")
+    pair_tab = pd.concat(pairs, ignore_index=True)
+    print(pair_tab[pair_tab["S2_low"] > 0].round(3).to_string())
+    print(f"wrote {write_csv(pair_tab, out / 'chaos_pairs.csv')}")
     return 0
 
 

@@ -41,7 +41,7 @@ def test_wilson_interval_and_stats():
     s = pd.DataFrame({"status": "finished", "x": np.arange(100.0)})
     st = mc_statistics(s, ["x"], {"x": 89.5})
     assert st.loc[0, "p_exceed"] == pytest.approx(0.10)
-    assert st.loc[0, "p_exceed_lo"] < 0.10 < st.loc[0, "p_exceed_hi"]
+    assert st.loc[0, "p_exceed_low"] < 0.10 < st.loc[0, "p_exceed_high"]
     sm = stability_map(pd.DataFrame({"a": [1, 1, 2, 2], "b": [0, 0, 0, 0], "settled": [True, False, True, True]}),
                        "a", "b")
     assert list(sm["fraction"]) == [0.5, 1.0]

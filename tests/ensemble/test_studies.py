@@ -30,12 +30,23 @@ def test_quick_sensitivity_study_end_to_end(tmp_path):
     for f in ("sobol_max_abs_contact_force.png", "scatter_max_abs_body_theta.png", "mc_convergence.png"):
         assert (out / f).stat().st_size > 5000
     res = load(out)
+    # the reductions come back with the result, checked like every other file
+    assert {"sobol_indices", "rank_correlations", "mc_statistics", "mc_convergence", "noise_floor"} <= set(res.reductions)
+    pd.testing.assert_frame_equal(res.reductions["sobol_indices"], sob)
     # the design's n (d + 2) runs, then min(8, n) noise-floor replicates of its first rows
     assert len(res.summary) == 4 * (3 + 2) + 4 and (res.summary["status"] == "finished").all()
     rep = res.summary["replicate_of"].to_numpy()
     assert (rep[:20] == -1).all() and list(rep[20:]) == [0, 1, 2, 3]
     moved = res.summary.loc[20:, "joint.friction_coefficient"].to_numpy() - res.summary.loc[:3, "joint.friction_coefficient"].to_numpy()
     assert np.all(np.abs(moved) > 0) and np.all(np.abs(moved) < 1e-9)
+    # one naming rule for intervals in every table: X_low beside X_high
+    import re
+    for f in out.glob("*.csv"):
+        cols = list(pd.read_csv(f, nrows=0).columns)
+        odd = [c for c in cols if re.search(r"(^|_)(lo|hi|low|high)$", c) and not re.search(r"_(low|high)$", c)]
+        assert not odd, (f.name, odd)
+        lows = {c[:-4] for c in cols if c.endswith("_low")}
+        assert lows == {c[:-5] for c in cols if c.endswith("_high")}, f.name
     floor = pd.read_csv(out / "noise_floor.csv").set_index("output")
     assert (floor["noise_pairs"] == 4).all() and (floor["noise_floor"] >= 0).all()
     assert (sob["noise_floor"] >= 0).all() and (sob["noise_pairs"] == 4).all()
@@ -70,3 +81,25 @@ def test_run_folder_loads_back_with_units_and_provenance(tmp_path):
     assert "run" in meta["command"] or "pytest" in meta["command"]
     with pytest.raises(FileNotFoundError):
         load(tmp_path)
+
+
+def test_a_sample_crossed_with_a_grid_is_reduced_per_cell(tmp_path):
+    """[mc] on a grid × sample study: one row per cell (its 6 members), never the pooled 12."""
+    study = tmp_path / "s.toml"
+    study.write_text("name = 'cells'\nbase = 'IJ-M'\nt_end = 0.2\nchunk_size = 12\n"
+                     "[grid]\npreload_angle = [2.0, 2.3]\n"
+                     "[sample]\nmethod = 'lhs'\nn = 6\n[sample.dists.'spring.stiffness']\ndist = 'uniform'\n"
+                     "lo = 0.5\nhi = 1.5\n[mc]\ncolumns = ['max_abs_body_theta']\n")
+    out = tmp_path / "out"
+    assert main(["ensemble", str(study), "--out", str(out), "--quiet"]) == 0
+    st = pd.read_csv(out / "mc_statistics.csv")
+    assert list(st["preload_angle"]) == [2.0, 2.3] and list(st["count"]) == [6, 6]
+    s = load(out).summary
+    for cell, row in st.set_index("preload_angle").iterrows():
+        members = s.loc[s["preload_angle"] == cell, "max_abs_body_theta"]
+        assert row["mean"] == pytest.approx(members.mean(), rel=1e-12)
+    conv = pd.read_csv(out / "mc_convergence.csv")
+    assert set(conv["preload_angle"]) == {2.0, 2.3} and conv["n"].max() == 6
+    ranks = pd.read_csv(out / "rank_correlations.csv")
+    assert set(ranks["preload_angle"]) == {2.0, 2.3}
+    assert not (out / "mc_distributions.png").exists()        # a pooled plot would mix the cells

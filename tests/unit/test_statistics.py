@@ -134,7 +134,7 @@ def test_convergence_table_narrows_with_n():
     mean = tab[tab["statistic"] == "mean"].set_index("n")
     assert list(mean.index) == convergence_counts(999)
     assert mean.loc[999, "half_width_rel"] < mean.loc[64, "half_width_rel"] < mean.loc[8, "half_width_rel"]
-    assert mean.loc[999, "low"] < math.exp(0.125) < mean.loc[999, "high"]     # E = exp(σ²/2)
+    assert mean.loc[999, "estimate_low"] < math.exp(0.125) < mean.loc[999, "estimate_high"]     # E = exp(σ²/2)
     assert set(tab["statistic"]) == {"mean", "q05", "q50", "q95", "p_exceed"}
 
 
@@ -200,12 +200,12 @@ def test_intervals_are_named_for_what_they_are():
                       "life_status": "finished", "life_wear_depth": [1.0, 2.0, 4.0, 3.0, 3.5, 4.0]})
     rnd = group_stats(s, ["x"], "v")
     fix = group_stats(s, ["x"], "v", random_members=False)
-    assert np.isfinite(rnd["mean_lo"]).all() and np.isnan(fix["mean_lo"]).all()
+    assert np.isfinite(rnd["mean_low"]).all() and np.isnan(fix["mean_low"]).all()
     assert (fix["interval"] == SPREAD_MEMBERS).all() and list(fix["min"]) == [1.0, 3.0] and list(fix["max"]) == [4.0, 4.0]
     assert np.allclose(rnd["mean"], fix["mean"])
     sm = stability_map(s, "x", "y", random_members=False)
-    assert np.isnan(sm["fraction_lo"]).all() and list(sm["fraction"]) == [2 / 3, 2 / 3]
-    assert np.isfinite(stability_map(s, "x", "y")["fraction_lo"]).all()
+    assert np.isnan(sm["fraction_low"]).all() and list(sm["fraction"]) == [2 / 3, 2 / 3]
+    assert np.isfinite(stability_map(s, "x", "y")["fraction_low"]).all()
     lm = life_map(s, ["x", "y"])
     assert np.isnan(lm["life_wear_depth_ci_low"]).all() and list(lm["life_wear_depth_max"]) == [4.0, 4.0]
     assert np.isfinite(life_map(s, ["x", "y"], random_members=True)["life_wear_depth_ci_low"]).all()

@@ -30,7 +30,7 @@ def test_claims_robustness_quick(tmp_path):
     assert set(r["ratio"]) == {"peak_force_CJM_over_CJT", "wear_CJTM_over_CJM", "superposition_IJ",
                                "superposition_CJ", "superposition_panel_IJ", "superposition_panel_CJ"}
     assert len(r) == 4 * 6 and (r["members"] == 2).all()
-    assert ((r["low"] <= r["geo_mean"]) & (r["geo_mean"] <= r["high"])).all()
+    assert ((r["geo_mean_low"] <= r["geo_mean"]) & (r["geo_mean"] <= r["geo_mean_high"])).all()
     assert ((r["min"] <= r["geo_mean"]) & (r["geo_mean"] <= r["max"])).all()
     # the six joint-independent models are shared by the members: their ratio has no spread
     ij = r[r["ratio"] == "superposition_IJ"]

@@ -190,6 +190,6 @@ def resolve_path(key: str) -> tuple[str, str]:
         return _PATHS[key]
     except KeyError:
         import difflib
-        close = difflib.get_close_matches(key, list(_PATHS), n=3)
+        close = difflib.get_close_matches(key, list(_PATHS) + list(DERIVED_ALIASES), n=3)
         hint = f"; did you mean {', '.join(close)}?" if close else ""
         raise ParamError(f"unknown parameter {key!r}{hint}") from None

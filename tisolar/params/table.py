@@ -10,7 +10,7 @@ from .presets import preset
 if TYPE_CHECKING:
     import pandas as pd
 
-__all__ = ["instances_from_table", "table_from_instances", "MODEL_COLUMN", "REPLICATE_COLUMN", "NON_PARAMETER_COLUMNS"]
+__all__ = ["instances_from_table", "table_from_instances", "read_parameter_table", "MODEL_COLUMN", "REPLICATE_COLUMN", "NON_PARAMETER_COLUMNS"]
 
 MODEL_COLUMN = "model"
 """Optional column naming a preset per row; other columns override it."""
@@ -81,6 +81,25 @@ def instances_from_table(table: "pd.DataFrame", *, base: InstanceParams | str | 
         except ParamError as e:
             raise ParamError(f"row {row_no} (index {idx!r}): {e}") from None
     return out
+
+
+def read_parameter_table(path) -> "pd.DataFrame":
+    """A parameter table from a CSV or Parquet file; ValueError saying why not."""
+    from pathlib import Path
+
+    import pandas as pd
+    f = Path(path)
+    if not f.is_file():
+        raise ValueError(f"no such file ({f})")
+    if f.suffix.lower() not in (".csv", ".parquet", ".pq"):
+        raise ValueError("a .csv or .parquet file is required")
+    try:
+        t = pd.read_csv(f) if f.suffix.lower() == ".csv" else pd.read_parquet(f)
+    except Exception as e:          # noqa: BLE001 - whatever the reader raises, say which file
+        raise ValueError(f"cannot read it ({type(e).__name__}: {e})") from None
+    if len(t) == 0:
+        raise ValueError("it has no rows")
+    return t
 
 
 def table_from_instances(instances: list[InstanceParams]) -> "pd.DataFrame":
