@@ -12,8 +12,9 @@ from typing import Mapping, Sequence
 import numpy as np
 import pandas as pd
 
-__all__ = ["Uniform", "Normal", "TruncNormal", "LogNormal", "ScipyDistribution", "distribution_from_dict",
-           "grid", "monte_carlo", "latin_hypercube", "sample", "SAMPLERS"]
+__all__ = ["Uniform", "Normal", "TruncNormal", "LogNormal", "Discrete", "ScipyDistribution",
+           "distribution_from_dict", "GaussianCopula", "copula_from_dict", "grid", "monte_carlo",
+           "latin_hypercube", "sample", "SAMPLERS"]
 
 
 @dataclass(frozen=True)
@@ -57,6 +58,35 @@ class LogNormal:
     def ppf(self, u):
         from scipy.stats import norm
         return self.median * np.exp(self.sigma * norm.ppf(u))
+
+
+@dataclass(frozen=True)
+class Discrete:
+    """A finite set of ``values`` with probabilities proportional to ``weights`` (a part number,
+    a supplier's lot, an integer count): the ppf is the smallest value whose CDF reaches u."""
+    values: tuple
+    weights: tuple
+
+    def ppf(self, u):
+        cdf = np.cumsum(self.weights) / np.sum(self.weights)
+        k = np.searchsorted(cdf, np.asarray(u, float), side="left")
+        return np.asarray(self.values, float)[np.minimum(k, len(self.values) - 1)]
+
+
+def _discrete(name: str, spec: Mapping) -> Discrete:
+    extra = set(spec) - {"dist", "values", "weights"}
+    values = spec.get("values")
+    if extra or not isinstance(values, (list, tuple)) or not values:
+        raise ValueError(f"sample.{name} (discrete): values = [...] (a non-empty list) and optional weights "
+                         f"are its keys" + (f"; unknown keys {sorted(extra)}" if extra else ""))
+    values = tuple(float(v) for v in values)
+    if len(set(values)) != len(values):
+        raise ValueError(f"sample.{name} (discrete): values {list(values)} repeat a value")
+    weights = tuple(float(w) for w in spec.get("weights", [1.0] * len(values)))
+    if len(weights) != len(values) or min(weights) < 0 or not sum(weights) > 0:
+        raise ValueError(f"sample.{name} (discrete): weights must be {len(values)} numbers >= 0, not all 0")
+    order = np.argsort(values)
+    return Discrete(tuple(np.asarray(values)[order]), tuple(np.asarray(weights)[order]))
 
 
 _KINDS = {"uniform": (Uniform, ("lo", "hi")), "normal": (Normal, ("mean", "std")),
@@ -108,6 +138,8 @@ def distribution_from_dict(name: str, spec: Mapping) -> object:
     kind = spec.get("dist")
     if not isinstance(kind, str):
         raise ValueError(f"sample.{name}.dist = {kind!r} is invalid: a distribution name is required")
+    if kind == "discrete":
+        return _discrete(name, spec)
     if kind not in _KINDS:
         return _scipy_distribution(name, kind, spec)
     cls, fields = _KINDS[kind]
@@ -123,6 +155,74 @@ def distribution_from_dict(name: str, spec: Mapping) -> object:
     if kind == "lognormal" and not (d.median > 0 and d.sigma > 0):
         raise ValueError(f"sample.{name}: median and sigma must be > 0")
     return d
+
+
+@dataclass(frozen=True)
+class GaussianCopula:
+    """Rank correlations between sampled inputs, imposed on a sample by Iman and Conover's
+    (1982) reordering: each input keeps exactly the values its design drew (so a Latin
+    hypercube stays one, and every marginal is exact), and the rows are paired so that the
+    ranks follow a Gaussian copula whose Spearman correlations are ``spearman`` (Pearson
+    r = 2 sin(π ρ_S / 6) between the normal scores)."""
+    names: tuple
+    spearman: tuple            # d × d, as nested tuples
+
+    def pearson(self) -> np.ndarray:
+        return 2.0 * np.sin(np.pi * np.asarray(self.spearman, float) / 6.0)
+
+    def apply(self, table: pd.DataFrame, seed: int) -> pd.DataFrame:
+        from scipy.stats import norm
+        n, d = len(table), len(self.names)
+        if n < d + 2:
+            return table
+        rng = np.random.default_rng([seed, 1982])
+        scores = norm.ppf(np.arange(1, n + 1) / (n + 1))
+        s = np.column_stack([rng.permutation(scores) for _ in range(d)])
+        # remove the scores' own chance correlation, then impose the target
+        t = s @ np.linalg.inv(np.linalg.cholesky(np.corrcoef(s, rowvar=False))).T @ np.linalg.cholesky(self.pearson()).T
+        out = table.copy()
+        for j, k in enumerate(self.names):
+            out[k] = np.sort(table[k].to_numpy())[np.argsort(np.argsort(t[:, j], kind="stable"), kind="stable")]
+        return out
+
+
+def copula_from_dict(spec: Mapping, names: Sequence[str]) -> GaussianCopula:
+    """``{"kind": "gaussian", "pairs": [[a, b, ρ_S], …]}`` → the copula of the inputs it names
+    (the others stay independent); ValueError naming what is wrong."""
+    extra = set(spec) - {"kind", "pairs"}
+    if extra:
+        raise ValueError(f"copula: unknown keys {sorted(extra)}; its keys are kind, pairs")
+    if spec.get("kind", "gaussian") != "gaussian":
+        raise ValueError(f"copula kind = {spec.get('kind')!r} is invalid: allowed 'gaussian'")
+    pairs = spec.get("pairs")
+    if not isinstance(pairs, list) or not pairs:
+        raise ValueError("copula pairs: a list of [input, input, Spearman ρ] is required")
+    used: list[str] = []
+    given = {}
+    for i, p in enumerate(pairs):
+        if not (isinstance(p, (list, tuple)) and len(p) == 3 and all(isinstance(x, str) for x in p[:2])
+                and isinstance(p[2], (int, float)) and not isinstance(p[2], bool)):
+            raise ValueError(f"copula pairs[{i}] = {p!r} is invalid: [input, input, Spearman ρ] is required")
+        a, b, rho = p
+        for k in (a, b):
+            if k not in names:
+                raise ValueError(f"copula pairs[{i}]: {k!r} is not a sampled input ({', '.join(names)})")
+        if a == b or not -1.0 < rho < 1.0:
+            raise ValueError(f"copula pairs[{i}] = {p!r}: two different inputs and -1 < ρ < 1 are required")
+        key = frozenset((a, b))
+        if key in given:
+            raise ValueError(f"copula pairs[{i}]: the pair {a}, {b} is given twice")
+        given[key] = float(rho)
+        used += [k for k in (a, b) if k not in used]
+    m = np.eye(len(used))
+    for key, rho in given.items():
+        a, b = sorted(key, key=used.index)
+        m[used.index(a), used.index(b)] = m[used.index(b), used.index(a)] = rho
+    c = GaussianCopula(tuple(used), tuple(map(tuple, m)))
+    if np.min(np.linalg.eigvalsh(c.pearson())) <= 1e-10:
+        raise ValueError("copula pairs: these correlations are not a valid correlation matrix (not positive "
+                         "definite): no joint law has them")
+    return c
 
 
 def grid(axes: Mapping[str, Sequence]) -> pd.DataFrame:
@@ -157,9 +257,16 @@ coordinate-descent on the centred discrepancy), ``lhs-maximin`` (LHS optimised f
 smallest pairwise distance)."""
 
 
-def sample(method: str, dists: Mapping[str, object], n: int, seed: int) -> pd.DataFrame:
+def sample(method: str, dists: Mapping[str, object], n: int, seed: int,
+           copula: GaussianCopula | None = None) -> pd.DataFrame:
     """n rows from the named design; every row is fixed by the seed alone (so the table,
-    hence the results, do not depend on chunking or on the number of workers)."""
+    hence the results, do not depend on chunking or on the number of workers); with a
+    ``copula``, its rank correlations imposed on the drawn values (:class:`GaussianCopula`)."""
+    table = _independent(method, dists, n, seed)
+    return copula.apply(table, seed) if copula is not None else table
+
+
+def _independent(method: str, dists: Mapping[str, object], n: int, seed: int) -> pd.DataFrame:
     if method == "lhs":
         return latin_hypercube(dists, n, seed)
     if method == "mc":

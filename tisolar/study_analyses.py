@@ -22,13 +22,17 @@ def _integer(where: str, v, lo: int, hi: int, error) -> int:
     return v
 
 
-def parse_surrogate(where: str, table: dict, *, sampled: bool, crossed: bool, default_outputs, error) -> dict:
+def parse_surrogate(where: str, table: dict, *, sampled: bool, crossed: bool, default_outputs, error,
+                    correlated: bool = False) -> dict:
     """The checked ``[surrogate]`` table (``error``: the exception class to raise)."""
     if table.get("method", "chaos") != "chaos":
         raise error(f"{where} [surrogate] method = {table['method']!r} is invalid: allowed 'chaos'")
     if not sampled or crossed:
         raise error(f"{where} [surrogate]: a chaos is fitted to a random sample of the inputs; it needs a "
                     "[sample] design, not crossed with a [grid] (a [sensitivity] design has its own indices)")
+    if correlated:
+        raise error(f"{where} [surrogate]: the chaos's Sobol indices assume independent inputs; the "
+                    "[sample.copula] correlates them (indices of dependent inputs are another theory)")
     degrees = table.get("degrees", [2, 3, 4])
     if not isinstance(degrees, list) or not degrees:
         raise error(f"{where} [surrogate] degrees = {degrees!r} is invalid: a list of total degrees, e.g. [2, 3, 4]")

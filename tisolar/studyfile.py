@@ -43,7 +43,7 @@ class StudyFileError(ValueError):
 _TOP = {"name", "arch", "base", "t_end", "output_dt", "chunk_size", "seed", "settle_time",
         "attitude_threshold", "settle_by", "overrides", "grid", "sample", "table", "sensitivity", "outputs",
         "maps", "mc", "life", "quick", "surrogate"}
-_TABLES = {"sample": {"method", "n", "dists", "noise_replicates"},
+_TABLES = {"sample": {"method", "n", "dists", "noise_replicates", "copula"},
            "sensitivity": {"method", "n", "dists", "outputs", "noise_replicates", "levels"},
            "outputs": {"timeseries", "timeseries_dt"},
            "maps": {"wear", "stability"}, "mc": {"columns", "exceed"},
@@ -270,14 +270,22 @@ def load_study(path, *, quick: bool = False, limits=None, overrides=None, n: int
                                  "pairs); use 'lhs-cd' for larger samples")
         for k, v in _table(f"{where} [{label}.dists]", design_cfg.get("dists", {})).items():
             spec = _table(f"{where} [{label}.dists.{k}]", v)
-            spec = {kk: (vv if kk == "dist" else _number(f"{where} [{label}.dists.{k}] {kk}", vv))
-                    for kk, vv in spec.items()}
+            spec = {kk: (vv if kk == "dist" else [_number(f"{where} [{label}.dists.{k}] {kk}[{i}]", x)
+                                                   for i, x in enumerate(vv)] if isinstance(vv, list)
+                         else _number(f"{where} [{label}.dists.{k}] {kk}", vv)) for kk, vv in spec.items()}
             try:
                 dists[k] = distribution_from_dict(k, spec)
             except ValueError as e:
                 raise StudyFileError(f"{where}: {e}") from None
         if not dists:
             raise StudyFileError(f"{where} [{label}]: no [{label}.dists.<parameter>] given")
+        copula = None
+        if "copula" in design_cfg:
+            from .sampling import copula_from_dict
+            try:
+                copula = copula_from_dict(_table(f"{where} [sample.copula]", design_cfg["copula"]), list(dists))
+            except ValueError as e:
+                raise StudyFileError(f"{where} [sample.copula]: {e}") from None
         replicates = design_cfg.get("noise_replicates", 0 if grid_axes else NOISE_REPLICATES)
         if isinstance(replicates, bool) or not isinstance(replicates, int) or replicates < 0:
             raise StudyFileError(f"{where} [{label}] noise_replicates = {replicates!r} is invalid: an integer "
@@ -319,7 +327,7 @@ def load_study(path, *, quick: bool = False, limits=None, overrides=None, n: int
     if sample or sens:
         from .sensitivity import add_noise_replicates
     if sample:
-        t = draw_sample(method, dists, n_s, seed)
+        t = draw_sample(method, dists, n_s, seed, copula)
         tables.append(add_noise_replicates(t, dists, replicates) if replicates else t)
     if sens:
         from .screening import morris_design
@@ -355,6 +363,7 @@ def load_study(path, *, quick: bool = False, limits=None, overrides=None, n: int
     surrogate = {}
     if "surrogate" in cfg:
         surrogate = parse_surrogate(where, cfg["surrogate"], sampled=bool(sample), crossed=bool(grid_axes),
+                                    correlated=bool(sample and sample.get("copula")),
                                     default_outputs=mc.get("columns", []), error=StudyFileError)
     check_statistic_columns(study, maps, mc, sens_outputs, where=where, error=StudyFileError,
                             others=[("[surrogate] outputs", c) for c in surrogate.get("outputs", [])])

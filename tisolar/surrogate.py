@@ -50,7 +50,7 @@ def openturns_marginal(d):
     """The OpenTURNS distribution of one of tisolar's input distributions
     (:mod:`tisolar.sampling`)."""
     ot = require_openturns()
-    from .sampling import LogNormal, Normal, ScipyDistribution, TruncNormal, Uniform
+    from .sampling import Discrete, LogNormal, Normal, ScipyDistribution, TruncNormal, Uniform
     if isinstance(d, Uniform):
         return ot.Uniform(d.lo, d.hi)
     if isinstance(d, Normal):
@@ -59,6 +59,8 @@ def openturns_marginal(d):
         return ot.LogNormal(float(np.log(d.median)), d.sigma, 0.0)
     if isinstance(d, TruncNormal):
         return ot.TruncatedNormal(d.mean, d.std, d.lo, d.hi)
+    if isinstance(d, Discrete):
+        return ot.UserDefined(ot.Sample([[v] for v in d.values]), ot.Point(np.asarray(d.weights) / np.sum(d.weights)))
     if isinstance(d, ScipyDistribution):
         return ot.Distribution(ot.SciPyDistribution(d.frozen()))
     raise TypeError(f"no OpenTURNS marginal for {type(d).__name__}")

@@ -21,7 +21,12 @@ any tolerance (:func:`tisolar.sensitivity.add_noise_replicates`), −1 for the d
 Not a parameter; the summary keeps it, and the reductions leave replicates out of every
 statistic but the noise floor."""
 
-NON_PARAMETER_COLUMNS = (MODEL_COLUMN, REPLICATE_COLUMN)
+DESIGN_COLUMNS = ("_block", "_row")
+"""A Saltelli design's bookkeeping (:class:`tisolar.sensitivity.SaltelliDesign`): which matrix
+and row a run comes from. Not parameters: ``EnsembleStudy(params=design.table)`` runs it as it
+is, and the summary keeps them."""
+
+NON_PARAMETER_COLUMNS = (MODEL_COLUMN, REPLICATE_COLUMN) + DESIGN_COLUMNS
 
 
 def _value(v):
