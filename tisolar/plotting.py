@@ -113,18 +113,56 @@ def plot_clearance(result, path: str | Path, *, max_instances: int = 4) -> Path:
 def plot_heatmap(table, x: str, y: str, value: str, path, *, label: str, title: str = "",
                  vmin: float | None = None, vmax: float | None = None) -> Path:
     """A heat map of ``value`` over the (x, y) grid of a map table, with a colour bar
-    (``vmin``/``vmax`` fix its range: a fraction belongs on [0, 1] even when all cells are 0)."""
+    (``vmin``/``vmax`` fix its range: a fraction belongs on [0, 1] even when all cells are 0).
+
+    What a reader needs to trust a cell is printed in it: the value, the members behind it
+    (``count``) and, where the table has one, its interval (``<value>_low``–``<value>_high``);
+    a cell without members is grey; a ``censored`` column (members whose value the run did not
+    reach, e.g. a settling time beyond t_end) is printed as "+k never". The cells are the grid's values, equally spaced whatever
+    their spacing, and the axes say so where the values are not evenly spaced; the colour scale
+    is logarithmic where the positive values span more than 1.5 decades (a linear one lets the
+    largest column saturate the others)."""
+    import matplotlib
+    from matplotlib.colors import LogNorm
+
     from .units import axis_label
     piv = table.pivot(index=y, columns=x, values=value)
-    fig, axes = figure(1, 1, size=(6.0, 4.2))
+    censored = table.pivot(index=y, columns=x, values="censored") if "censored" in table else None
+    count = table.pivot(index=y, columns=x, values="count") if "count" in table else None
+    low = table.pivot(index=y, columns=x, values=f"{value}_low") if f"{value}_low" in table else None
+    high = table.pivot(index=y, columns=x, values=f"{value}_high") if f"{value}_high" in table else None
+    fig, axes = figure(1, 1, size=(6.4, 4.6))
     ax = axes[0, 0]
-    im = ax.imshow(piv.to_numpy(), origin="lower", aspect="auto", cmap="viridis", vmin=vmin, vmax=vmax)
+    data = piv.to_numpy(float)
+    pos = data[np.isfinite(data) & (data > 0)]
+    norm = None
+    if vmin is None and vmax is None and len(pos) and np.nanmin(data) > 0 and pos.max() / pos.min() > 10 ** 1.5:
+        norm = LogNorm(vmin=pos.min(), vmax=pos.max())
+    cmap = matplotlib.colormaps["viridis"].with_extremes(bad="0.85")
+    im = ax.imshow(np.ma.masked_invalid(data), origin="lower", aspect="auto", cmap=cmap,
+                   norm=norm, vmin=None if norm else vmin, vmax=None if norm else vmax)
+    for i in range(data.shape[0]):
+        for j in range(data.shape[1]):
+            n = int(count.iat[i, j]) if count is not None and np.isfinite(count.iat[i, j]) else None
+            text = "n = 0" if n == 0 or not np.isfinite(data[i, j]) else f"{data[i, j]:.3g}"
+            if np.isfinite(data[i, j]) and low is not None and np.isfinite(low.iat[i, j]):
+                text += f"\n[{low.iat[i, j]:.2g}, {high.iat[i, j]:.2g}]"
+            if n and np.isfinite(data[i, j]):
+                text += f"\nn = {n}"
+            if censored is not None and censored.iat[i, j] > 0:
+                text += f"\n+{int(censored.iat[i, j])} never"
+            ax.text(j, i, text, ha="center", va="center", fontsize=6, color="w" if np.isfinite(data[i, j]) else "k")
+
+    def spaced(values) -> str:
+        v = np.asarray(values, float)
+        even = len(v) < 3 or np.allclose(np.diff(v), np.diff(v)[0], rtol=1e-6)
+        return "" if even else " (grid values, not to scale)"
     ax.set_xticks(range(len(piv.columns)), [f"{v:.3g}" for v in piv.columns], rotation=45)
     ax.set_yticks(range(len(piv.index)), [f"{v:.3g}" for v in piv.index])
-    ax.set_xlabel(axis_label(x))
-    ax.set_ylabel(axis_label(y))
-    fig.colorbar(im, ax=ax, label=label)
-    ax.set_title(title)
+    ax.set_xlabel(axis_label(x) + spaced(piv.columns))
+    ax.set_ylabel(axis_label(y) + spaced(piv.index))
+    fig.colorbar(im, ax=ax, label=label + (" (log scale)" if norm else ""))
+    ax.set_title(title, fontsize=9)
     return save(fig, path)
 
 
@@ -174,23 +212,29 @@ def plot_distributions(summary, columns, path, *, thresholds: dict | None = None
 
 def plot_convergence(table, path, *, labels: dict | None = None) -> Path:
     """Running estimate and 95 % interval of each statistic against the sample count
-    (log axis), one panel per metric: does the estimate settle before n runs out?"""
+    (log axis), one panel per metric: does the estimate settle before n runs out? An
+    exceedance probability, on its own scale, is a second row."""
     metrics = list(dict.fromkeys(table["metric"]))
-    fig, axes = figure(1, len(metrics), size=(4.4, 3.4))
-    for ax, m in zip(axes[0], metrics):
+    has_p = bool((table["statistic"] == "p_exceed").any())
+    fig, axes = figure(2 if has_p else 1, len(metrics), size=(4.4, 3.4))
+    for j, m in enumerate(metrics):
         d = table[table["metric"] == m]
         for s in dict.fromkeys(d["statistic"]):
-            if s == "p_exceed":
-                continue
+            ax = axes[1, j] if s == "p_exceed" else axes[0, j]
             e = d[d["statistic"] == s]
             l, = ax.plot(e["n"], e["estimate"], "o-", ms=3, lw=1.0, label=s)
             ax.fill_between(e["n"], e["estimate_low"], e["estimate_high"], color=l.get_color(), alpha=0.2)
-        ax.set_xscale("log", base=2)
-        ax.set_xlabel("members used, n [-]")
-        ax.set_ylabel((labels or {}).get(m, m))
-        ax.set_title("estimate with its 95 % interval", fontsize=8)
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=7)
+        axes[0, j].set_ylabel((labels or {}).get(m, m))
+        if has_p:
+            axes[1, j].set_ylabel(f"P({(labels or {}).get(m, m)} > threshold) [-]")
+            axes[1, j].set_ylim(-0.02, 1.02)
+        for ax in axes[:, j]:
+            ax.set_xscale("log", base=2)
+            ax.set_xlabel("members used, n [-]")
+            ax.set_title("estimate with its 95 % interval", fontsize=8)
+            ax.grid(alpha=0.3)
+            if ax.lines:
+                ax.legend(fontsize=7)
     return save(fig, path)
 
 

@@ -73,11 +73,16 @@ def write_study_reductions(spec, res, out: Path) -> list[Path]:
                                         "to the end"))
         # the settling time itself, continuous, beside the yes/no fraction
         st = group_stats(s, [m["x"], m["y"]], "settling_time", random_members=random)
+        # members that never settled (or failed) have no settling time: censored, not absent
+        members = s.groupby([m["x"], m["y"]]).size().rename("members").reset_index()
+        st = st.merge(members, on=[m["x"], m["y"]], how="right")
+        st["count"] = st["count"].fillna(0).astype(int)
+        st["censored"] = st["members"] - st["count"]
         files.append(write_csv(st, out / "settling_time_map.csv"))
         files.append(plot_heatmap(st, m["x"], m["y"], "mean", out / "settling_time_map.png",
                                   label="mean settling time [s]",
                                   title=f"time after which |θ| stays ≤ {spec.study.attitude_threshold:g} rad\n"
-                                        "(mean over the members that got there; blank: none did)"))
+                                        "(mean over the members that got there; +k never: members that did not)"))
     if getattr(spec, "cells", None):
         # a sample crossed with a grid: its members are a sample of each cell, not of the study
         return files + _per_cell_statistics(spec, s, out)
