@@ -159,18 +159,20 @@ def _cmd_ensemble(args) -> int:
         if args.address is None:
             dask_opts["n_workers"] = args.workers
     written: list[Path] = []
+    from .study_analyses import PrecisionTarget
+    target = PrecisionTarget(spec.mc["target"]) if spec.mc.get("target") else None
     res = run_ensemble(spec.study, arch=args.arch, out_dir=out, resume=args.resume, progress=not args.quiet,
-                       scheduler=args.scheduler, limits=_limits(args), force=args.force,
-                       finish=lambda r: written.extend(write_study_reductions(spec, r, out)), **dask_opts)
+                       scheduler=args.scheduler, limits=_limits(args), force=args.force, stop=target,
+                       finish=lambda r: written.extend(write_study_reductions(spec, r, out, target=target)),
+                       **dask_opts)
     s = res.summary
-    print(f"{spec.study.name}: {len(s)} instances, {int((s['status'] == 'finished').sum())} finished, "
-          f"{int((s['status'] == 'failed').sum())} failed; wall {res.wall_time:.1f} s")
-    ran = res.shards[~res.shards["from_checkpoint"]] if len(res.shards) else res.shards
-    if len(ran):
-        print(f"  {len(ran)} shards run on {ran['worker'].nunique()} process(es): wall per shard "
-              f"{ran['wall_s'].mean():.2f} s (min {ran['wall_s'].min():.2f}, max {ran['wall_s'].max():.2f}), "
-              f"of which set-up/compile {ran['setup_s'].mean():.2f} s; {ran['wall_s'].sum() / ran['instances'].sum():.4f} "
-              f"s per instance; table: {out / 'shards.csv'}")
+    planned = res.metadata.get("planned_instance_count")
+    print(f"{spec.study.name}: {len(s)} instances" + (f" of {planned} planned (the [mc] target was met)" if planned
+                                                      else "") + f", {int((s['status'] == 'finished').sum())} "
+          f"finished, {int((s['status'] == 'failed').sum())} failed; wall {res.wall_time:.1f} s")
+    from .shards import shard_report
+    if shard_report(res.shards):
+        print(f"  {shard_report(res.shards)}; table: {out / 'shards.csv'}")
     for f in dict.fromkeys(list(res.files.values()) + written):
         print(f"  wrote {f}")
     return 0 if (s["status"] == "finished").any() else 1
@@ -228,15 +230,8 @@ def _cmd_presets(args) -> int:
 
 
 def _cmd_params(args) -> int:
-    import dataclasses
-    from .params.sections import SECTION_TYPES
-    for sec, cls in SECTION_TYPES.items():
-        for f in dataclasses.fields(cls):
-            m = f.metadata
-            print(f"{sec}.{f.name:22s} {f.default!r:>22}  [{m['unit']}]  {m['doc']}")
-    # the keys that are not fields but set one
-    print(f"{'clearance':30s} {'(derived)':>22}  [m]  radial clearance c: sets joint.sleeve_radius = "
-          "joint.pin_radius + c (alias joint.clearance)")
+    from .params.sections import parameter_lines
+    print("\n".join(parameter_lines()))
     return 0
 
 

@@ -17,6 +17,8 @@ import sys
 import time
 from typing import Callable
 
+import pandas as pd
+
 from .shards import ShardProgress, merge_shards, plan_study, run_shard
 from .study import EnsembleResult, EnsembleStudy, StudyError, StudyExistsError
 
@@ -26,7 +28,8 @@ __all__ = ["EnsembleStudy", "EnsembleResult", "StudyError", "StudyExistsError", 
 def run_ensemble(study: EnsembleStudy, *, arch: str | None = None, out_dir=None, resume: bool = False,
                  progress: bool = True, stream=None, scheduler: str = "local", client=None,
                  address: str | None = None, limits=None, force: bool = False,
-                 finish: Callable[[EnsembleResult], object] | None = None, **dask_options) -> EnsembleResult:
+                 finish: Callable[[EnsembleResult], object] | None = None,
+                 stop: Callable[["pd.DataFrame"], bool] | None = None, **dask_options) -> EnsembleResult:
     """Run a study; see the module docstring for checkpointing and failure handling.
 
     Args:
@@ -40,12 +43,15 @@ def run_ensemble(study: EnsembleStudy, *, arch: str | None = None, out_dir=None,
         limits: :class:`tisolar.limits.Limits` above which the study is refused before it starts.
         force: write into a folder that tisolar did not make, or that holds another kind of job.
         finish: called with the result while the folder is still held (maps, plots).
+        stop: a stopping rule, called with the summary of the shards run so far after each one
+            (in shard order, checkpoints included): once it returns True the study ends there
+            and its result holds those rows only — the table is a budget (e.g.
+            :class:`tisolar.study_analyses.PrecisionTarget`; local scheduler only).
         dask_options: passed to :func:`tisolar.scaleout.run_on_dask` (``n_workers``,
             ``cpu_threads``, ``retries``).
     """
     if not isinstance(study, EnsembleStudy):
         raise TypeError(f"study: an EnsembleStudy is required, got {type(study).__name__}")
-    import pandas as pd
     if not isinstance(study.params, pd.DataFrame):
         raise StudyError(f"study.params: a pandas DataFrame is required, got {type(study.params).__name__}")
     arch = arch or study.arch
@@ -54,6 +60,8 @@ def run_ensemble(study: EnsembleStudy, *, arch: str | None = None, out_dir=None,
         raise ValueError(f"scheduler = {scheduler!r} is invalid: allowed 'local', 'dask'")
     if scheduler == "local" and (client is not None or address is not None or dask_options):
         raise ValueError("client/address/dask options need scheduler='dask'")
+    if stop is not None and scheduler != "local":
+        raise ValueError("a stopping rule runs the shards one after another: it needs scheduler='local'")
     owned_client = None
     if scheduler == "dask" and address is not None:
         if client is not None:
@@ -84,6 +92,12 @@ def run_ensemble(study: EnsembleStudy, *, arch: str | None = None, out_dir=None,
                     plan.write_checkpoint(shard)
                 shards.append(shard)
                 prog.update(shard)
+                if stop is not None and k + 1 < len(plan.starts) and stop(pd.concat([s.summary for s in shards])):
+                    if progress:
+                        stream.write(f"[{study.name}] stopping rule met after {k + 1} of {len(plan.starts)} "
+                                     f"shards ({plan.starts[k] + shard.count} of {plan.instance_count} instances)\n")
+                    plan.stop_after(k + 1)
+                    break
         res = merge_shards(plan, shards, time.perf_counter() - t0)
         plan.complete(res, finish)
         return res

@@ -30,9 +30,19 @@ def random_members(spec, axes) -> bool:
     return bool(spec.sampled) and varied <= {_canonical(a) for a in axes if a}
 
 
-def write_study_reductions(spec, res, out: Path) -> list[Path]:
+def write_study_reductions(spec, res, out: Path, target=None) -> list[Path]:
     """Maps, Monte Carlo tables and their plots for a finished study (over the design's own
-    rows; the noise-floor replicates give only the noise floor)."""
+    rows; the noise-floor replicates give only the noise floor); with ``target`` (the
+    study's :class:`tisolar.study_analyses.PrecisionTarget`), its history ``mc_target.csv``."""
+    files = []
+    if target is not None:
+        import pandas as pd
+        target(res.summary)                  # the state the result ends in
+        files.append(write_csv(pd.DataFrame(target.history), out / "mc_target.csv"))
+    return files + _reductions(spec, res, out)
+
+
+def _reductions(spec, res, out: Path) -> list[Path]:
     from .plotting import plot_distributions, plot_heatmap, plot_scatter_bands
     from .tables import group_stats, mc_statistics, stability_map, wear_map
     from .units import axis_label

@@ -21,7 +21,7 @@ from .dims import PEAK_NAMES
 from .study import EnsembleResult, EnsembleStudy, StudyError, StudyExistsError
 
 __all__ = ["Shard", "StudyPlan", "plan_study", "run_shard", "merge_shards", "ShardProgress",
-           "shard_timing_table"]
+           "shard_timing_table", "shard_report"]
 
 
 def _record_path(out: Path, k: int) -> Path:
@@ -204,6 +204,16 @@ class StudyPlan:
             return 0
         return sum(1 for _ in (self.out / "chunks").glob("chunk_*.json"))
 
+    def stop_after(self, k: int) -> None:
+        """Keep the first ``k`` shards only (a stopping rule was met): the result holds their
+        rows; the metadata says how many were planned."""
+        import dataclasses
+        end = self.starts[k - 1] + self.shard_count(k - 1)
+        planned = self.instance_count
+        self.study = dataclasses.replace(self.study, params=self.study.params.iloc[:end].reset_index(drop=True))
+        self.starts = self.starts[:k]
+        self.meta = dict(self.meta, instance_count=end, planned_instance_count=planned, stopped_after_shards=k)
+
     def complete(self, res, finish=None) -> None:
         """Write the result's reductions (``finish``) and mark the folder's result complete,
         removing what the previous result had written and this one did not."""
@@ -341,6 +351,18 @@ def shard_timing_table(shards: Sequence[Shard]) -> pd.DataFrame:
                  failed=int((s.summary["status"] == "failed").sum()))
             for s in sorted(shards, key=lambda s: s.index)]
     return pd.DataFrame(rows)
+
+
+def shard_report(shards: pd.DataFrame) -> str:
+    """One line on the shards this run ran (not those from checkpoints): how many, on how many
+    processes, their wall times and set-up share, the cost per instance; "" if none ran."""
+    ran = shards[~shards["from_checkpoint"]] if len(shards) else shards
+    if not len(ran):
+        return ""
+    return (f"{len(ran)} shards run on {ran['worker'].nunique()} process(es): wall per shard "
+            f"{ran['wall_s'].mean():.2f} s (min {ran['wall_s'].min():.2f}, max {ran['wall_s'].max():.2f}), "
+            f"of which set-up/compile {ran['setup_s'].mean():.2f} s; "
+            f"{ran['wall_s'].sum() / ran['instances'].sum():.4f} s per instance")
 
 
 def merge_shards(plan: StudyPlan, shards: Sequence[Shard], wall_time: float) -> EnsembleResult:

@@ -6,12 +6,18 @@ the polynomial-chaos surrogate and its Sobol indices (``[surrogate]``, :mod:`tis
 ``degrees`` (the total degrees tried, the best cross-validated one is used; default [2, 3, 4]),
 ``outputs`` (default: the ``[mc]`` columns), ``folds`` (K-fold validation, default 10),
 ``n_boot`` (bootstrap refits of the intervals, default 100).
+
+``[mc] target`` (a table or a list of tables: ``column``, ``statistic`` = ``mean`` (default),
+``qNN`` or ``p_exceed`` with ``threshold``, and ``rel_half_width`` or ``half_width``): the
+study's sample is a budget, run shard by shard until every target's interval is that narrow
+(:class:`PrecisionTarget`); the rows not needed are not run.
 """
 from __future__ import annotations
 
 from pathlib import Path
 
-__all__ = ["SURROGATE_KEYS", "parse_surrogate", "write_surrogate"]
+__all__ = ["SURROGATE_KEYS", "parse_surrogate", "write_surrogate", "parse_analyses", "parse_targets",
+           "PrecisionTarget"]
 
 SURROGATE_KEYS = {"method", "degrees", "outputs", "folds", "n_boot"}
 
@@ -82,3 +88,83 @@ def write_surrogate(spec, s, out: Path) -> list[Path]:
                      write_csv(pd.concat(pairs, ignore_index=True), out / "chaos_pairs.csv"),
                      write_csv(pd.concat(checks, ignore_index=True), out / "chaos_validation.csv")]
     return files
+
+
+_TARGET_KEYS = {"column", "statistic", "rel_half_width", "half_width", "threshold"}
+
+
+class PrecisionTarget:
+    """A stopping rule: stop once every target's interval over the finished design rows so far
+    is narrow enough. ``history`` keeps one row per check (shards, n, and per target its
+    estimate, interval, half width and whether it is met)."""
+
+    def __init__(self, targets: list[dict]):
+        self.targets, self.history = list(targets), []
+
+    def __call__(self, summary) -> bool:
+        from .params.table import REPLICATE_COLUMN
+        from .statistics import statistic
+        ok = summary[summary["status"] == "finished"]
+        if REPLICATE_COLUMN in ok.columns:
+            ok = ok[ok[REPLICATE_COLUMN] < 0]
+        met_all = True
+        for t in self.targets:
+            est, lo, hi = statistic(ok[t["column"]].to_numpy(float), t["statistic"], threshold=t.get("threshold"))
+            half = (hi - lo) / 2.0
+            width = half / abs(est) if "rel_half_width" in t and est else half
+            goal = t.get("rel_half_width", t.get("half_width"))
+            met = bool(width == width and width <= goal)          # NaN (n < 2) is not met
+            met_all &= met
+            self.history.append(dict(n=len(ok), column=t["column"], statistic=t["statistic"], estimate=est,
+                                     estimate_low=lo, estimate_high=hi, half_width=half,
+                                     goal=goal, relative="rel_half_width" in t, met=met))
+        return met_all
+
+
+def parse_targets(where: str, value, *, sample: dict | None, crossed: bool, error) -> list[dict]:
+    """The checked ``[mc] target`` tables."""
+    items = value if isinstance(value, list) else [value]
+    if not sample or crossed or sample.get("method", "lhs") not in ("mc", "sobol", "halton"):
+        raise error(f"{where} [mc] target: a sample that stops early must be one whose first rows are a sample "
+                    "themselves: [sample] method = 'mc', 'sobol' or 'halton' (a prefix of a Latin hypercube is "
+                    "not one), not crossed with a [grid]")
+    out = []
+    for i, t in enumerate(items):
+        w = f"{where} [mc] target[{i}]"
+        if not isinstance(t, dict):
+            raise error(f"{w} = {t!r} is invalid: a table (column, statistic, rel_half_width) is required")
+        extra = set(t) - _TARGET_KEYS
+        if extra:
+            raise error(f"{w}: unknown key(s) {sorted(extra)}; allowed {sorted(_TARGET_KEYS)}")
+        if not isinstance(t.get("column"), str):
+            raise error(f"{w}: column = the summary column whose statistic must be precise, is required")
+        stat = t.get("statistic", "mean")
+        if not isinstance(stat, str) or not (stat in ("mean", "p_exceed") or (stat[:1] == "q" and stat[1:].isdigit()
+                                                                              and 0 < int(stat[1:]) < 100)):
+            raise error(f"{w}: statistic = {stat!r} is invalid: allowed mean, qNN (e.g. q95), p_exceed")
+        if stat == "p_exceed" and not isinstance(t.get("threshold"), (int, float)):
+            raise error(f"{w}: statistic = 'p_exceed' needs threshold = a number")
+        goals = [k for k in ("rel_half_width", "half_width") if k in t]
+        if len(goals) != 1 or isinstance(t[goals[0]], bool) or not isinstance(t[goals[0]], (int, float)) \
+                or not t[goals[0]] > 0:
+            raise error(f"{w}: give one of rel_half_width, half_width, a number > 0")
+        out.append(dict(column=t["column"], statistic=stat, **{goals[0]: float(t[goals[0]])},
+                        **({"threshold": float(t["threshold"])} if "threshold" in t else {})))
+    return out
+
+
+def parse_analyses(where: str, cfg: dict, *, study, maps: dict, mc: dict, sens_outputs, sample, crossed: bool,
+                   error) -> dict:
+    """``[surrogate]`` and ``[mc] target`` checked, and every column a statistic will be taken
+    of checked against the study's models: ``{"surrogate": …, "target": […]}``."""
+    from .study_checks import check_statistic_columns
+    surrogate = {}
+    if "surrogate" in cfg:
+        surrogate = parse_surrogate(where, cfg["surrogate"], sampled=bool(sample), crossed=crossed,
+                                    correlated=bool(sample and sample.get("copula")),
+                                    default_outputs=mc.get("columns", []), error=error)
+    targets = parse_targets(where, mc["target"], sample=sample, crossed=crossed, error=error) if "target" in mc else []
+    check_statistic_columns(study, maps, mc, sens_outputs, where=where, error=error,
+                            others=[("[surrogate] outputs", c) for c in surrogate.get("outputs", [])]
+                            + [("[mc] target column", t["column"]) for t in targets])
+    return dict(surrogate=surrogate, target=targets)

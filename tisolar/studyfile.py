@@ -23,9 +23,9 @@ import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .study_checks import check_statistic_columns, check_study_settings, study_summary_columns
+from .study_checks import check_study_settings, study_summary_columns
 from .study import EnsembleStudy
-from .study_analyses import SURROGATE_KEYS, parse_surrogate
+from .study_analyses import SURROGATE_KEYS, parse_analyses
 from .sampling import SAMPLERS, distribution_from_dict, grid
 from .sampling import sample as draw_sample
 
@@ -46,7 +46,7 @@ _TOP = {"name", "arch", "base", "t_end", "output_dt", "chunk_size", "seed", "set
 _TABLES = {"sample": {"method", "n", "dists", "noise_replicates", "copula"},
            "sensitivity": {"method", "n", "dists", "outputs", "noise_replicates", "levels"},
            "outputs": {"timeseries", "timeseries_dt"},
-           "maps": {"wear", "stability"}, "mc": {"columns", "exceed"},
+           "maps": {"wear", "stability"}, "mc": {"columns", "exceed", "target"},
            "surrogate": SURROGATE_KEYS,
            "life": {"cycles", "max_update_fraction", "max_updates", "smoothing_deg", "conformity_margin", "x", "y"}}
 _MAP_KEYS = {"x", "y", "value"}
@@ -360,18 +360,18 @@ def load_study(path, *, quick: bool = False, limits=None, overrides=None, n: int
     for c in list(mc.get("columns", [])) + list(mc.get("exceed", {})) + sens_outputs:
         if c not in known:
             raise StudyFileError(f"{where} [mc]: {c!r} is not a column of the summary" + _close(c, known))
-    surrogate = {}
-    if "surrogate" in cfg:
-        surrogate = parse_surrogate(where, cfg["surrogate"], sampled=bool(sample), crossed=bool(grid_axes),
-                                    correlated=bool(sample and sample.get("copula")),
-                                    default_outputs=mc.get("columns", []), error=StudyFileError)
-    check_statistic_columns(study, maps, mc, sens_outputs, where=where, error=StudyFileError,
-                            others=[("[surrogate] outputs", c) for c in surrogate.get("outputs", [])])
+    analyses = parse_analyses(where, cfg, study=study, maps=maps, mc=mc, sens_outputs=sens_outputs, sample=sample,
+                              crossed=bool(grid_axes), error=StudyFileError)
+    if analyses["target"]:
+        if replicates:
+            raise StudyFileError(f"{where} [mc] target: the noise replicates come after the sample, which a "
+                                 "target may stop before; set [sample] noise_replicates = 0")
+        mc["target"] = analyses["target"]
     sensitivity = dict(design=design, outputs=sens_outputs) if design is not None else {}
     life = _life(where, cfg.get("life"), known) if "life" in cfg else {}
     return StudySpec(study=study, maps=maps, mc=mc, sensitivity=sensitivity,
                      sampled=list(dists) if design_cfg else [], life=life,
-                     dists=dict(dists) if design_cfg else {}, surrogate=surrogate,
+                     dists=dict(dists) if design_cfg else {}, surrogate=analyses["surrogate"],
                      cells=list(grid_axes) if sample and grid_axes else [])
 
 

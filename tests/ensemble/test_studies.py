@@ -103,3 +103,43 @@ def test_a_sample_crossed_with_a_grid_is_reduced_per_cell(tmp_path):
     ranks = pd.read_csv(out / "rank_correlations.csv")
     assert set(ranks["preload_angle"]) == {2.0, 2.3}
     assert not (out / "mc_distributions.png").exists()        # a pooled plot would mix the cells
+
+
+def test_a_precision_target_stops_the_sample_where_the_interval_is_narrow_enough(tmp_path, capsys):
+    """[mc] target: the sample is a budget, run shard by shard until the mean's interval is
+    within 1 % of it; the result holds the shards run, and a full run's first rows say that the
+    rule was met there and not one shard earlier."""
+    from tisolar.statistics import mean_interval
+    body = ("name = 'target'\nbase = 'IJ-M'\nt_end = 0.2\nchunk_size = 4\nseed = 3\n"
+            "[sample]\nmethod = 'mc'\nn = 40\nnoise_replicates = 0\n"
+            "[sample.dists.preload_angle]\ndist = 'uniform'\nlo = 2.0\nhi = 2.4\n"
+            "[mc]\ncolumns = ['max_abs_body_theta']\n")
+    study = tmp_path / "s.toml"
+    study.write_text(body)
+    full = tmp_path / "full"
+    assert main(["ensemble", str(study), "--out", str(full), "--quiet"]) == 0
+    y = load(full).summary["max_abs_body_theta"].to_numpy()
+
+    def met(n):
+        m, lo, hi = mean_interval(y[:n])
+        return (hi - lo) / 2 / abs(m) <= 0.01
+    first = next(n for n in range(4, 41, 4) if met(n))
+    assert first < 40, "pick a looser target: the rule must stop before the budget"
+    study.write_text(body + "[mc.target]\ncolumn = 'max_abs_body_theta'\nrel_half_width = 0.01\n")
+    out = tmp_path / "stopped"
+    capsys.readouterr()
+    assert main(["ensemble", str(study), "--out", str(out), "--quiet"]) == 0
+    assert f"{first} instances of 40 planned" in capsys.readouterr().out
+    res = load(out)
+    pd.testing.assert_frame_equal(res.summary, load(full).summary.iloc[:first], check_dtype=False)
+    hist = res.reductions["mc_target"]
+    assert list(hist["n"])[:len(range(4, first + 1, 4))] == list(range(4, first + 1, 4))
+    assert hist["met"].iloc[-1] and not hist.loc[hist["n"] < first, "met"].any()
+    # the same with a resume of the stopped folder: the same result
+    assert main(["ensemble", str(study), "--out", str(out), "--quiet", "--resume"]) == 0
+    pd.testing.assert_frame_equal(load(out).summary, res.summary)
+    # a Latin hypercube's first rows are no sample: refused before anything runs
+    study.write_text(body.replace("method = 'mc'", "method = 'lhs'")
+                     + "[mc.target]\ncolumn = 'max_abs_body_theta'\nrel_half_width = 0.01\n")
+    assert main(["ensemble", str(study), "--out", str(tmp_path / "lhs"), "--quiet"]) == 2
+    assert "a prefix of a Latin hypercube is not one" in capsys.readouterr().err

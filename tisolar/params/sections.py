@@ -15,7 +15,7 @@ __all__ = [
     "BodyParams", "PanelParams", "JointParams", "SpringParams", "LatchParams",
     "ControllerParams", "DriveParams", "ThermalParams", "TipLoadParams", "IntegratorParams", "WearParams",
     "MetricsParams",
-    "SECTION_TYPES",
+    "SECTION_TYPES", "parameter_lines",
 ]
 
 DEG = math.pi / 180.0
@@ -306,3 +306,14 @@ SECTION_TYPES = {
     "thermal": ThermalParams, "tip_load": TipLoadParams, "integrator": IntegratorParams,
     "wear": WearParams, "metrics": MetricsParams,
 }
+
+
+def parameter_lines() -> list[str]:
+    """Every parameter as one line: path, default, unit and meaning (``tisolar params``), and
+    the keys that are not fields but set one."""
+    import dataclasses
+    lines = [f"{sec}.{f.name:22s} {f.default!r:>22}  [{f.metadata['unit']}]  {f.metadata['doc']}"
+             for sec, cls in SECTION_TYPES.items() for f in dataclasses.fields(cls)]
+    lines.append(f"{'clearance':30s} {'(derived)':>22}  [m]  radial clearance c: sets joint.sleeve_radius = "
+                 "joint.pin_radius + c (alias joint.clearance)")
+    return lines
