@@ -89,10 +89,11 @@ def write_parquet(df: pd.DataFrame, path: str | os.PathLike, metadata: dict | No
     import pyarrow.parquet as pq
     from .units import describe
     table = pa.Table.from_pandas(df, preserve_index=False)
-    # every column's unit and meaning as Parquet field metadata
+    # every column's unit and meaning as Parquet field metadata (a user's metric: as declared)
+    declared = (metadata or {}).get("metric_units", {})
     fields = []
     for f in table.schema:
-        d = describe(f.name)
+        d = describe(f.name) or (tuple(declared[f.name]) if f.name in declared else None)
         fields.append(f.with_metadata({b"unit": d[0].encode(), b"doc": d[1].encode()}) if d else f)
     table = table.cast(pa.schema(fields, metadata=table.schema.metadata))
     meta = dict(table.schema.metadata or {})

@@ -66,6 +66,8 @@ def run_shard(study: EnsembleStudy, params: list[InstanceParams], index: int, fi
     mets = instance_metrics(ts, settle_time=study.settle_time, attitude_threshold=study.attitude_threshold,
                             settle_by=study.settle_by if study.settle_by is not None else study.t_end)
     summ = summ.merge(mets, on="instance", how="left")
+    if study.metrics:
+        summ = _user_metrics(study, summ, ts)
     failed = summ["status"] != "finished"
     summ.loc[failed, "settled"] = False
     # a run that stopped early has no settling time (it is 'stays settled to the end'); one
@@ -90,6 +92,34 @@ def run_shard(study: EnsembleStudy, params: list[InstanceParams], index: int, fi
         wear["instance"] += first
     return Shard(index, first, len(params), summ, long, wear, wall_s=time.perf_counter() - t0,
                  sim_wall_s=res.wall_time, worker=worker)
+
+
+def _user_metrics(study: EnsembleStudy, summ: pd.DataFrame, ts: pd.DataFrame) -> pd.DataFrame:
+    """The study's own metrics (:class:`tisolar.study.Metric`), one value per instance from its
+    series; NaN where the function raises or gives no finite number (a warning says so)."""
+    import math
+    import warnings
+
+    from .study import StudyWarning
+    by = dict(tuple(ts.groupby("instance", sort=False)))
+    values, errors = {}, {}
+    for name, metric in study.metrics.items():
+        col = []
+        for i in summ["instance"]:
+            series = by.get(i)
+            try:
+                v = float(metric.function(series.reset_index(drop=True))) if series is not None else math.nan
+                if not math.isfinite(v):
+                    raise ValueError(f"gave {v}")
+            except Exception as e:      # noqa: BLE001 - the user's code: any error is that instance's NaN
+                errors.setdefault(name, [0, f"instance {i}: {type(e).__name__}: {e}"])[0] += 1
+                v = math.nan
+            col.append(v)
+        values[name] = col
+    for name, (count, first) in errors.items():
+        warnings.warn(StudyWarning(f"metric {name!r} gave no value for {count} instance(s) of shard at "
+                                   f"{int(summ['instance'].iloc[0])} (NaN there); first: {first}"), stacklevel=3)
+    return pd.concat([summ, pd.DataFrame(values, index=summ.index)], axis=1)
 
 
 def _window_max(ts: pd.DataFrame, col: str, every: int) -> pd.Series:
@@ -251,6 +281,7 @@ def plan_study(study: EnsembleStudy, out_dir=None, resume: bool = False, *, limi
     fp = study.fingerprint()
     from .provenance import provenance
     meta = dict(provenance(arch=study.arch), study=study.name, fingerprint=fp, version=__version__, seed=study.seed,
+                metric_units={k: (m.unit, m.doc or f"the user's metric {k}") for k, m in study.metrics.items()},
                 t_end=study.t_end,
                 base=str(study.base), overrides=study.overrides, chunk_size=study.chunk_size,
                 study_file=study.source, instance_count=n)

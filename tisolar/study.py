@@ -16,11 +16,35 @@ from .files import write_csv, write_parquet
 from .params import InstanceParams, ParamError, preset
 from .params.table import instances_from_table
 
-__all__ = ["StudyError", "LifeError", "StudyExistsError", "StudyWarning", "EnsembleStudy", "EnsembleResult"]
+__all__ = ["Metric", "StudyError", "LifeError", "StudyExistsError", "StudyWarning", "EnsembleStudy", "EnsembleResult"]
 
 
 class StudyError(ValueError):
     """A study cannot run as asked (a setting, or a folder holding another study's checkpoints)."""
+
+
+@dataclass(frozen=True)
+class Metric:
+    """A per-instance metric of the user's: ``function(series)`` gets one instance's output-rate
+    series (a DataFrame: ``t`` and every output channel, ``tisolar params``/docs) and returns a
+    number; it runs inside the shard, so no series need be kept. ``unit`` and ``doc`` go into the
+    summary's Parquet metadata like tisolar's own columns. An instance on which it raises or
+    returns no finite number gets NaN, and the study warns with the first error."""
+    function: object
+    unit: str = "-"
+    doc: str = ""
+
+    def identity(self) -> str:
+        """What the fingerprint records of it: its qualified name and source (so a changed
+        function is another study: checkpoints made with the old one are not reused)."""
+        import inspect
+        f = self.function
+        name = f"{getattr(f, '__module__', '?')}.{getattr(f, '__qualname__', repr(f))}"
+        try:
+            src = inspect.getsource(f)
+        except (OSError, TypeError):
+            src = ""
+        return hashlib.sha256(f"{name}\n{src}\n{self.unit}".encode()).hexdigest()[:16]
 
 
 class LifeError(StudyError):
@@ -52,6 +76,7 @@ class EnsembleStudy:
         seed: the sampler's seed (recorded in the metadata).
         name, source: study name and the text of its study file (metadata).
         arch: Taichi arch the shards run on (``cpu``, ``cuda``…; not part of the fingerprint).
+        metrics: ``{column: Metric}``, the user's per-instance metrics (:class:`Metric`).
     """
     params: pd.DataFrame
     base: str | InstanceParams = "III"
@@ -68,6 +93,8 @@ class EnsembleStudy:
     name: str = "study"
     source: str = ""
     arch: str = "cpu"
+    metrics: dict = field(default_factory=dict)
+    """``{column: Metric}``: the user's own per-instance metrics, added to the summary."""
 
     def base_params(self) -> InstanceParams:
         base = preset(self.base) if isinstance(self.base, str) else self.base
@@ -131,7 +158,10 @@ class EnsembleStudy:
                                t_end=self.t_end, overrides=self.overrides, output_dt=self.output_dt,
                                ts=list(self.timeseries_columns or []), ts_dt=self.timeseries_dt,
                                settle=[self.settle_time, self.attitude_threshold, self.settle_by],
-                               chunk_size=self.chunk_size, version=__version__),
+                               chunk_size=self.chunk_size, version=__version__,
+                               **({"metrics": {k: (m if isinstance(m, Metric) else Metric(m)).identity()
+                                                for k, m in self.metrics.items()}}
+                                  if self.metrics else {})),
                           sort_keys=True, default=str)
         return hashlib.sha256(blob.encode()).hexdigest()[:16]
 

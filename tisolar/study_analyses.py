@@ -16,7 +16,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-__all__ = ["SURROGATE_KEYS", "parse_surrogate", "write_surrogate", "parse_analyses", "parse_targets",
+__all__ = ["parse_metrics", "SURROGATE_KEYS", "parse_surrogate", "write_surrogate", "parse_analyses", "parse_targets",
            "PrecisionTarget"]
 
 SURROGATE_KEYS = {"method", "degrees", "outputs", "folds", "n_boot"}
@@ -168,3 +168,36 @@ def parse_analyses(where: str, cfg: dict, *, study, maps: dict, mc: dict, sens_o
                             others=[("[surrogate] outputs", c) for c in surrogate.get("outputs", [])]
                             + [("[mc] target column", t["column"]) for t in targets])
     return dict(surrogate=surrogate, target=targets)
+
+
+def parse_metrics(where: str, table, folder, error) -> dict:
+    """``[outputs.metrics.<name>]`` → ``{name: Metric}``: ``function = "module:function"`` (a
+    module importable from the study file's folder or the Python path), ``unit``, ``doc``."""
+    import importlib
+    import sys
+
+    from .study import Metric
+    if not isinstance(table, dict):
+        raise error(f"{where} [outputs.metrics] must be a table of [outputs.metrics.<name>] tables")
+    out = {}
+    for name, spec in table.items():
+        w = f"{where} [outputs.metrics.{name}]"
+        if not isinstance(spec, dict) or set(spec) - {"function", "unit", "doc"} or not isinstance(spec.get("function"), str):
+            raise error(f"{w}: function = \"module:function\" (and optional unit, doc) is required")
+        module, _, attr = spec["function"].partition(":")
+        if not module or not attr:
+            raise error(f"{w}: function = {spec['function']!r} is invalid: \"module:function\" is required")
+        added = str(folder) not in sys.path
+        if added:
+            sys.path.insert(0, str(folder))
+        try:
+            fn = getattr(importlib.import_module(module), attr)
+        except (ImportError, AttributeError) as e:
+            raise error(f"{w}: cannot import {spec['function']!r} ({type(e).__name__}: {e})") from None
+        finally:
+            if added:
+                sys.path.remove(str(folder))
+        if not callable(fn):
+            raise error(f"{w}: {spec['function']!r} is not a function")
+        out[name] = Metric(fn, str(spec.get("unit", "-")), str(spec.get("doc", "")))
+    return out

@@ -32,6 +32,10 @@ def study_estimate(study: EnsembleStudy):
 def study_summary_columns(study: EnsembleStudy) -> list[str]:
     """The columns a study's summary will have: parameters (dotted paths and the table's own
     column names), the run's counters and metrics and the study's instance metrics."""
+    return _builtin_columns(study) + list(study.metrics)
+
+
+def _builtin_columns(study: EnsembleStudy) -> list[str]:
     from .runner import summary_metric_columns
     from .tables import INSTANCE_METRIC_COLUMNS
     return (list(study.params.columns) + list(study.base_params().flat()) + summary_metric_columns()
@@ -85,6 +89,18 @@ def check_study_settings(study: EnsembleStudy) -> None:
         v = getattr(study, name)
         if not math.isfinite(v) or v < 0:
             raise StudyError(f"{name} = {v!r} is invalid: a finite number >= 0 is required")
+    from .study import Metric
+    if not isinstance(study.metrics, dict):
+        raise StudyError(f"metrics = {study.metrics!r} is invalid: a dict of column name → Metric is required")
+    for name, m in list(study.metrics.items()):
+        if callable(m) and not isinstance(m, Metric):
+            study.metrics[name] = m = Metric(m)
+        if not isinstance(name, str) or not name.isidentifier() or not isinstance(m, Metric) or not callable(m.function):
+            raise StudyError(f"metrics[{name!r}] is invalid: an identifier → Metric(function, unit, doc) (or a "
+                             "function of one instance's series) is required")
+    taken = set(study.metrics) & set(_builtin_columns(study))
+    if taken:
+        raise StudyError(f"metrics {sorted(taken)}: the summary has columns of these names already; choose others")
     if study.timeseries_columns:
         from .dims import SERIES_NAMES
         bad = [c for c in study.timeseries_columns if c not in SERIES_NAMES]

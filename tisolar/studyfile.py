@@ -24,8 +24,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from .study_checks import check_study_settings, study_summary_columns
+from .dims import OUTPUT_NAMES
 from .study import EnsembleStudy
-from .study_analyses import SURROGATE_KEYS, parse_analyses
+from .study_analyses import SURROGATE_KEYS, parse_analyses, parse_metrics
 from .sampling import SAMPLERS, distribution_from_dict, grid
 from .sampling import sample as draw_sample
 
@@ -45,7 +46,7 @@ _TOP = {"name", "arch", "base", "t_end", "output_dt", "chunk_size", "seed", "set
         "maps", "mc", "life", "quick", "surrogate"}
 _TABLES = {"sample": {"method", "n", "dists", "noise_replicates", "copula"},
            "sensitivity": {"method", "n", "dists", "outputs", "noise_replicates", "levels"},
-           "outputs": {"timeseries", "timeseries_dt"},
+           "outputs": {"timeseries", "timeseries_dt", "metrics"},
            "maps": {"wear", "stability"}, "mc": {"columns", "exceed", "target"},
            "surrogate": SURROGATE_KEYS,
            "life": {"cycles", "max_update_fraction", "max_updates", "smoothing_deg", "conformity_margin", "x", "y"}}
@@ -212,6 +213,7 @@ def load_study(path, *, quick: bool = False, limits=None, overrides=None, n: int
         raise StudyFileError(f"{clash[1]} and {clash[0]} both set {clash[2]}; give it in one place")
     ov.update(overrides or {})
     outputs = cfg.get("outputs", {})
+    metrics = parse_metrics(where, outputs["metrics"], path.parent, StudyFileError) if "metrics" in outputs else {}
     ts_cols = outputs.get("timeseries")
     if ts_cols is not None and (not isinstance(ts_cols, list) or not all(isinstance(c, str) for c in ts_cols)):
         raise StudyFileError(f"{where} [outputs] timeseries = {ts_cols!r} is invalid: a list of channel names")
@@ -314,7 +316,7 @@ def load_study(path, *, quick: bool = False, limits=None, overrides=None, n: int
             raise StudyFileError(f"{where} [sensitivity] outputs = {sens_outputs!r} is invalid: a list of summary columns")
     try:
         est = estimate_job(instances=rows, batch=min(chunk_size, rows), t_end=t_end, output_dt=output_dt,
-                           output_count=_output_count(), kept_channels=len(ts_cols or []), kept_dt=ts_dt)
+                           output_count=len(OUTPUT_NAMES), kept_channels=len(ts_cols or []), kept_dt=ts_dt)
         check_job(est, limits, what=f"{where}")
     except LimitError as e:
         raise StudyFileError(str(e)) from None
@@ -346,7 +348,7 @@ def load_study(path, *, quick: bool = False, limits=None, overrides=None, n: int
             params=table, base=base, t_end=float(t_end), overrides=ov, output_dt=float(output_dt),
             timeseries_columns=ts_cols, timeseries_dt=ts_dt, chunk_size=chunk_size,
             settle_time=float(settle_time), attitude_threshold=float(threshold), settle_by=settle_by,
-            seed=seed, name=name, source=text, arch=arch)
+            seed=seed, name=name, source=text, arch=arch, metrics=metrics)
         check_study_settings(study)
         study.validate()        # every row (ParamError names row and column), kept for plan_study
     except ValueError as e:
@@ -412,8 +414,3 @@ def _read_table(path: Path, name: str, where: str):
         return read_parameter_table((path.parent / name) if not Path(name).is_absolute() else Path(name))
     except ValueError as e:
         raise StudyFileError(f"{where}: table = {name!r}: {e}") from None
-
-
-def _output_count() -> int:
-    from .dims import OUTPUT_NAMES
-    return len(OUTPUT_NAMES)

@@ -143,3 +143,58 @@ def test_a_precision_target_stops_the_sample_where_the_interval_is_narrow_enough
                      + "[mc.target]\ncolumn = 'max_abs_body_theta'\nrel_half_width = 0.01\n")
     assert main(["ensemble", str(study), "--out", str(tmp_path / "lhs"), "--quiet"]) == 2
     assert "a prefix of a Latin hypercube is not one" in capsys.readouterr().err
+
+
+def _theta_rms(series):
+    return float(np.sqrt(np.mean(series["body_theta"] ** 2)))
+
+
+def test_a_users_metric_is_computed_in_the_shard_with_its_unit(tmp_path):
+    """A metric of the user's runs inside each shard on the instance's series (none kept) and
+    lands in the summary with its unit; one that raises gives NaN there and a warning; a name
+    the summary has is refused; a changed function is another study."""
+    from tisolar.ensemble import EnsembleStudy, run_ensemble
+    from tisolar.study import Metric, StudyError, StudyWarning
+
+    def picky(series):
+        if series["body_theta"].abs().max() > 0.0 and len(series) and series.attrs.get("never"):
+            return 0.0
+        raise RuntimeError("no luck")
+    table = pd.DataFrame({"preload_angle": [2.0, 2.2, 2.4]})
+    study = EnsembleStudy(params=table, base="IJ-M", t_end=0.2, chunk_size=2, timeseries_columns=["body_theta"],
+                          metrics={"theta_rms": Metric(_theta_rms, "rad", "RMS of the body rotation"),
+                                   "picky": picky})
+    out = tmp_path / "m"
+    with pytest.warns(StudyWarning, match="metric 'picky' gave no value for 2 instance"):
+        res = run_ensemble(study, out_dir=out, progress=False)
+    ts = res.timeseries[res.timeseries["variable"] == "body_theta"]
+    want = ts.groupby("instance")["value"].apply(lambda v: np.sqrt(np.mean(v ** 2)))
+    np.testing.assert_allclose(res.summary["theta_rms"], want.to_numpy(), rtol=1e-12)
+    assert res.summary["picky"].isna().all()
+    assert read_parquet_units(out / "summary.parquet")["theta_rms"] == "rad"
+    with pytest.raises(StudyError, match="the summary has columns of these names"):
+        run_ensemble(EnsembleStudy(params=table, base="IJ-M", t_end=0.2, metrics={"settled": _theta_rms}),
+                     progress=False)
+    other = EnsembleStudy(params=table, base="IJ-M", t_end=0.2, chunk_size=2, timeseries_columns=["body_theta"],
+                          metrics={"theta_rms": Metric(lambda d: 0.0, "rad"), "picky": picky})
+    assert other.fingerprint() != study.fingerprint()
+
+
+def test_a_study_file_names_its_metric_by_module(tmp_path):
+    (tmp_path / "my_metrics.py").write_text(
+        "import numpy as np\n\ndef peak_tip(series):\n    return float(series['tip_y_rel'].abs().max())\n")
+    study = tmp_path / "s.toml"
+    study.write_text("name = 'own'\nbase = 'IJ-M'\nt_end = 0.2\n[grid]\npreload_angle = [2.0, 2.2]\n"
+                     "[outputs.metrics.peak_tip]\nfunction = 'my_metrics:peak_tip'\nunit = 'm'\n"
+                     "[mc]\ncolumns = ['peak_tip']\n")
+    out = tmp_path / "out"
+    assert main(["ensemble", str(study), "--out", str(out), "--quiet"]) == 0
+    s = load(out).summary
+    assert (s["peak_tip"] > 0).all() and read_parquet_units(out / "summary.parquet")["peak_tip"] == "m"
+    # the built-in running max sees every step, the user's metric the output frames: never above it
+    assert (s["peak_tip"] <= s["max_abs_tip_y_rel"] * (1 + 1e-12)).all()
+    assert "peak_tip" in set(pd.read_csv(out / "mc_statistics.csv")["metric"])
+    study.write_text(study.read_text().replace("my_metrics:peak_tip", "my_metrics:nothing"))
+    from tisolar.studyfile import StudyFileError
+    with pytest.raises(StudyFileError, match=r"\[outputs.metrics.peak_tip\]: cannot import"):
+        load_study(study)
