@@ -8,7 +8,7 @@ from .params import InstanceParams, ParamError, instances_from_table, preset, pr
 from ._version import __version__
 
 __all__ = ["InstanceParams", "ParamError", "instances_from_table", "preset", "preset_names",
-           "simulate", "EnsembleStudy", "run_ensemble", "load", "__version__"]
+           "simulate", "EnsembleStudy", "run_ensemble", "load", "Study", "__version__"]
 
 
 def __getattr__(name):
@@ -19,6 +19,9 @@ def __getattr__(name):
     if name == "load":
         from .loading import load
         return load
+    if name == "Study":
+        from .study_object import Study
+        return Study
     if name in ("EnsembleStudy", "run_ensemble"):
         from . import ensemble
         return getattr(ensemble, name)

@@ -198,3 +198,24 @@ def test_a_study_file_names_its_metric_by_module(tmp_path):
     from tisolar.studyfile import StudyFileError
     with pytest.raises(StudyFileError, match=r"\[outputs.metrics.peak_tip\]: cannot import"):
         load_study(study)
+
+
+def test_the_study_object_gives_the_study_files_tables(tmp_path):
+    """tisolar.Study: from a study file, run, and every analysis a method returning the table
+    the CLI writes; Study.load rebuilds it from the folder alone (its recorded study file, the
+    --quick variant found by the fingerprint)."""
+    from tisolar import Study
+    out = tmp_path / "s"
+    study = Study.from_file(ROOT / "studies" / "sensitivity_clearance.toml", quick=True).run(out, progress=False)
+    sob = study.sobol("max_abs_contact_force")
+    written = pd.read_csv(out / "sobol_indices.csv")
+    written = written[written["output"] == "max_abs_contact_force"].reset_index(drop=True)
+    np.testing.assert_allclose(sob["ST"], written["ST"], rtol=1e-12)
+    st = study.statistics()
+    pd.testing.assert_frame_equal(st, pd.read_csv(out / "mc_statistics.csv"), check_dtype=False, rtol=1e-9)
+    back = Study.load(out)
+    np.testing.assert_allclose(back.sobol("max_abs_contact_force")["ST"], sob["ST"], rtol=0, atol=0)
+    assert len(back.summary) == 20                     # the design's rows, the replicates left out
+    from tisolar.arguments import ArgumentError
+    with pytest.raises(ArgumentError, match="not a Morris design"):
+        back.morris("max_abs_contact_force")

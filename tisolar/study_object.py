@@ -1,0 +1,193 @@
+"""A study as one Python object: its inputs and design, its run, and every analysis of its
+runs as a method returning a DataFrame — the study file is one way to build it
+(:meth:`Study.from_file`), a sample of declared distributions another (:meth:`Study.sample`),
+a finished folder a third (:meth:`Study.load`).
+
+Every method works on the design's own rows (the noise replicates give only the noise floor)
+and on the finished instances; a sample crossed with a grid is reduced per cell.
+"""
+from __future__ import annotations
+
+from typing import Mapping, Sequence
+
+import pandas as pd
+
+__all__ = ["Study"]
+
+
+class Study:
+    """Build with :meth:`from_file`, :meth:`sample`, :meth:`design` or :meth:`load`; run with
+    :meth:`run`; then :meth:`statistics`, :meth:`first_order`, :meth:`sobol`, :meth:`morris`,
+    :meth:`chaos`, :meth:`maps`. ``spec`` is the :class:`tisolar.studyfile.StudySpec` (the
+    runnable ``spec.study``, the maps and statistics asked for, the sampled inputs and their
+    distributions), ``result`` the :class:`tisolar.study.EnsembleResult` once run or loaded."""
+
+    def __init__(self, spec, result=None, folder=None):
+        self.spec, self.result, self.folder = spec, result, folder
+
+    # -- building ------------------------------------------------------------------------------
+    @classmethod
+    def from_file(cls, path, **options) -> "Study":
+        """A study file (TOML); ``options`` as :func:`tisolar.studyfile.load_study` (``quick``,
+        ``overrides``, ``n``, ``seed``, ``limits``)."""
+        from .studyfile import load_study
+        return cls(load_study(path, **options))
+
+    @classmethod
+    def sample(cls, dists: Mapping[str, object], n: int, *, method: str = "lhs", seed: int = 0, copula=None,
+               mc: Sequence[str] = (), **study) -> "Study":
+        """``n`` rows drawn from ``dists`` (:mod:`tisolar.sampling`; ``copula``: a
+        :class:`tisolar.sampling.GaussianCopula`) as an :class:`tisolar.ensemble.EnsembleStudy`
+        (``study``: ``base``, ``t_end``, ``chunk_size``, … ); ``mc``: the columns that
+        :meth:`statistics` takes by default."""
+        from .sampling import sample
+        from .study import EnsembleStudy
+        from .studyfile import StudySpec
+        table = sample(method, dists, n, seed, copula)
+        return cls(StudySpec(study=EnsembleStudy(params=table, seed=seed, **study),
+                             mc={"columns": list(mc)} if mc else {}, sampled=list(dists), dists=dict(dists)))
+
+    @classmethod
+    def design(cls, design, dists: Mapping[str, object], *, outputs: Sequence[str] = (), **study) -> "Study":
+        """A Saltelli (:func:`tisolar.sensitivity.saltelli_design`) or Morris
+        (:func:`tisolar.screening.morris_design`) design as a study whose :meth:`sobol` or
+        :meth:`morris` reads its runs back in design order."""
+        from .study import EnsembleStudy
+        from .studyfile import StudySpec
+        return cls(StudySpec(study=EnsembleStudy(params=design.table, **study),
+                             sensitivity=dict(design=design, outputs=list(outputs)), sampled=list(dists),
+                             dists=dict(dists)))
+
+    @classmethod
+    def load(cls, folder, study_file=None, **options) -> "Study":
+        """A finished study folder (:func:`tisolar.load`, every file checked), with its study
+        file (the one recorded in the folder's metadata is re-read when ``study_file`` is not
+        given) so that the analyses know its design."""
+        from .loading import load
+        res = load(folder)
+        if study_file is not None:
+            study = cls.from_file(study_file, **options)
+        else:
+            import tempfile
+            from pathlib import Path
+            text = res.metadata.get("study_file") or ""
+            if not text:
+                from .study import StudyError
+                raise StudyError(f"{folder}: the result records no study file (run from Python?): give study_file=")
+            with tempfile.TemporaryDirectory() as tmp:
+                f = Path(tmp) / f"{res.metadata.get('study', 'study')}.toml"
+                f.write_text(text)
+                # the folder does not say whether it ran --quick: the fingerprint does
+                tries = [dict(options)] + ([dict(options, quick=True)] if "quick" not in options else [])
+                for opts in tries:
+                    try:
+                        study = cls.from_file(f, **opts)
+                    except ValueError:
+                        continue
+                    if study.spec.study.fingerprint() == res.metadata.get("fingerprint"):
+                        break
+                else:
+                    from .study import StudyError
+                    raise StudyError(f"{folder}: its recorded study file does not give the study that ran "
+                                     "(a table file beside it, or --set/--n/--seed on the command line?): "
+                                     "give study_file= and the options it ran with")
+        study.result, study.folder = res, folder
+        return study
+
+    # -- running -------------------------------------------------------------------------------
+    def run(self, out=None, **options) -> "Study":
+        """Run it (:func:`tisolar.ensemble.run_ensemble`; ``options``: ``resume``, ``progress``,
+        ``scheduler`` …); with ``out`` the study file's reductions are written there too."""
+        from .ensemble import run_ensemble
+        finish = None
+        if out is not None:
+            from pathlib import Path
+
+            from .reductions import write_study_reductions
+            finish = lambda r: write_study_reductions(self.spec, r, Path(out))  # noqa: E731
+        self.result = run_ensemble(self.spec.study, out_dir=out, finish=finish, **options)
+        self.folder = out
+        return self
+
+    @property
+    def summary(self) -> pd.DataFrame:
+        """The design's own rows of the summary (noise replicates left out)."""
+        from .reductions import design_rows
+        if self.result is None:
+            from .study import StudyError
+            raise StudyError("the study has not run: call .run() (or build it with Study.load)")
+        return design_rows(self.result.summary)
+
+    def _finished(self) -> pd.DataFrame:
+        s = self.summary
+        return s[s["status"] == "finished"]
+
+    # -- analyses ------------------------------------------------------------------------------
+    def statistics(self, columns: Sequence[str] | None = None, exceed: Mapping[str, float] | None = None) -> pd.DataFrame:
+        """Mean, std, quantiles with their intervals and P(> threshold) of ``columns`` (default:
+        the study's ``[mc]`` columns), per cell where a sample is crossed with a grid."""
+        from .reductions import _per_cell
+        from .tables import mc_statistics
+        columns = list(columns or self.spec.mc.get("columns", []))
+        if not columns:
+            from .arguments import ArgumentError
+            raise ArgumentError("columns: give the summary columns (the study asks for no [mc] columns)")
+        if self.spec.cells:
+            return _per_cell(self.summary, self.spec.cells, lambda m: mc_statistics(m, columns, exceed))
+        return mc_statistics(self.summary, columns, exceed)
+
+    def first_order(self, output: str, **options) -> pd.DataFrame:
+        """First-order Sobol indices of ``output`` from the sample itself (EASI,
+        :func:`tisolar.sensitivity.first_order_given_data`)."""
+        from .sensitivity import first_order_given_data
+        return first_order_given_data(self._finished(), self._inputs(), output, **options)
+
+    def sobol(self, output: str, **options) -> pd.DataFrame:
+        """S1 and ST of ``output`` from the study's Saltelli design (:func:`tisolar.sensitivity.sobol_indices`)."""
+        from .sensitivity import SaltelliDesign, sobol_indices
+        design = self._design(SaltelliDesign, "a Saltelli design ([sensitivity] method = 'sobol')")
+        return sobol_indices(design, self._in_design_order(output), **options)
+
+    def morris(self, output: str, **options) -> pd.DataFrame:
+        """μ*, σ of ``output``'s elementary effects from the study's Morris design."""
+        from .screening import MorrisDesign
+        design = self._design(MorrisDesign, "a Morris design ([sensitivity] method = 'morris')")
+        return design.analyze(self._in_design_order(output), **options)
+
+    def chaos(self, output: str, **options):
+        """A polynomial chaos of ``output`` fitted to the sample's runs
+        (:func:`tisolar.surrogate.chaos_indices`: S1, ST, S2 with intervals, Q²)."""
+        from .surrogate import chaos_indices
+        return chaos_indices(self._finished(), self._inputs(), output, self.spec.dists, **options)
+
+    def maps(self) -> dict[str, pd.DataFrame]:
+        """The study file's maps (``wear``, ``stability``) over the finished runs."""
+        from .reductions import random_members
+        from .tables import stability_map, wear_map
+        out, s = {}, self.summary
+        if "wear" in self.spec.maps:
+            m = self.spec.maps["wear"]
+            out["wear"] = wear_map(s, m["x"], m.get("y"), m.get("value", "max_wear_depth"),
+                                   random_members=random_members(self.spec, [m["x"], m.get("y")]))
+        if "stability" in self.spec.maps:
+            m = self.spec.maps["stability"]
+            out["stability"] = stability_map(s, m["x"], m["y"], random_members=random_members(self.spec, [m["x"], m["y"]]))
+        return out
+
+    # -- helpers -------------------------------------------------------------------------------
+    def _inputs(self) -> list[str]:
+        if not self.spec.sampled:
+            from .arguments import ArgumentError
+            raise ArgumentError("the study samples no inputs ([sample] or Study.sample): no indices to estimate")
+        return list(self.spec.sampled)
+
+    def _design(self, kind, what: str):
+        design = self.spec.sensitivity.get("design")
+        if not isinstance(design, kind):
+            from .arguments import ArgumentError
+            raise ArgumentError(f"the study is not {what}")
+        return design
+
+    def _in_design_order(self, output: str):
+        s = self.summary.sort_values("instance")
+        return s[output].where(s["status"] == "finished").to_numpy(float)
