@@ -19,7 +19,8 @@ from typing import Callable
 
 import pandas as pd
 
-from .shards import ShardProgress, merge_shards, plan_study, run_shard
+from .shard_run import run_shard
+from .shards import ShardProgress, merge_shards, plan_study
 from .study import EnsembleResult, EnsembleStudy, StudyError, StudyExistsError
 
 __all__ = ["EnsembleStudy", "EnsembleResult", "StudyError", "StudyExistsError", "run_ensemble"]

@@ -6,7 +6,7 @@ fingerprint), submits one task per shard that is not already checkpointed, and w
 shard's checkpoint as its result arrives — so a driver that dies resumes with ``--resume``
 like a local run, and a worker that dies only costs the shards it was running: the scheduler
 re-runs them elsewhere (Dask reschedules tasks of lost workers; ``retries`` re-runs tasks
-that raised). Each task is one tisolar batch (:func:`tisolar.shards.run_shard`) in the
+that raised). Each task is one tisolar batch (:func:`tisolar.shard_run.run_shard`) in the
 worker's process; Taichi is initialised once per worker process and its compiled engines
 are reused by every later shard of that size, so the compile cost is paid once per worker
 (and cut to seconds by Taichi's offline cache on that machine).
@@ -28,7 +28,8 @@ import threading
 import time
 import uuid
 
-from .shards import Shard, ShardProgress, StudyPlan, run_shard
+from .shard_run import Shard, run_shard
+from .shards import ShardProgress, StudyPlan
 
 __all__ = ["run_on_dask", "dask_shard_task", "require_distributed", "connect", "parse_address"]
 

@@ -1,8 +1,9 @@
 """The shards of a study, shared by every executor: the plan (settings and size checked,
-rows validated in bounded memory, output folder held, shard boundaries fixed), one shard's
-run and reduction, its checkpoint files and their check on resume, progress, and the merge
-into the study's tables. :mod:`tisolar.ensemble` runs the shards in this process,
-:mod:`tisolar.scaleout` as Dask tasks; both import this module and neither imports the other.
+rows validated in bounded memory, output folder held, shard boundaries fixed), the shards'
+checkpoint files, their records and their check on resume, progress, and the merge into the
+study's tables (one shard's run and reduction: :mod:`tisolar.shard_run`). :mod:`tisolar.ensemble`
+runs the shards in this process, :mod:`tisolar.scaleout` as Dask tasks; both import this module
+and neither imports the other.
 """
 from __future__ import annotations
 
@@ -17,10 +18,10 @@ from .files import read_parquet_metadata, write_parquet
 from .manifest import FORMAT, Manifest, ResultError, check_file, check_frame, file_record, read_record, write_record
 from .params import InstanceParams
 from .params.table import MODEL_COLUMN
-from .dims import PEAK_NAMES
+from .shard_run import Shard
 from .study import EnsembleResult, EnsembleStudy, StudyError, StudyExistsError
 
-__all__ = ["Shard", "StudyPlan", "plan_study", "run_shard", "merge_shards", "ShardProgress",
+__all__ = ["StudyPlan", "plan_study", "merge_shards", "ShardProgress",
            "shard_timing_table", "shard_report"]
 
 
@@ -33,101 +34,6 @@ def _chunk_paths(out: Path, k: int) -> dict[str, Path]:
     return {"summary": base.with_name(base.name + "_summary.parquet"),
             "timeseries": base.with_name(base.name + "_timeseries.parquet"),
             "wear": base.with_name(base.name + "_wear.parquet")}
-
-
-@dataclass
-class Shard:
-    """One chunk of a study as it comes back from whoever ran it (this process or a Dask
-    worker): its tables and how long it took."""
-    index: int
-    first: int
-    count: int
-    summary: pd.DataFrame
-    timeseries: pd.DataFrame | None
-    wear: pd.DataFrame | None
-    wall_s: float = 0.0          # the whole shard, engine set-up and compilation included
-    sim_wall_s: float = 0.0      # integration only (SimulationResult.wall_time)
-    worker: str = "local"
-    from_checkpoint: bool = False
-
-
-def run_shard(study: EnsembleStudy, params: list[InstanceParams], index: int, first: int, arch: str,
-              progress: bool = False, worker: str = "local") -> Shard:
-    """Simulate one chunk and reduce it to the study's tables (instance numbers global)."""
-    from .runner import simulate
-    from .tables import instance_metrics
-    t0 = time.perf_counter()
-    res = simulate(params, t_end=study.t_end, output_dt=study.output_dt, arch=arch, progress=progress,
-                   names=[str(study.base) if not isinstance(study.base, InstanceParams) else "custom"] * len(params))
-    summ = res.summary
-    summ["instance"] += first
-    ts = res.timeseries
-    ts["instance"] += first
-    mets = instance_metrics(ts, settle_time=study.settle_time, attitude_threshold=study.attitude_threshold,
-                            settle_by=study.settle_by if study.settle_by is not None else study.t_end)
-    summ = summ.merge(mets, on="instance", how="left")
-    if study.metrics:
-        summ = _user_metrics(study, summ, ts)
-    failed = summ["status"] != "finished"
-    summ.loc[failed, "settled"] = False
-    # a run that stopped early has no settling time (it is 'stays settled to the end'); one
-    # that recorded nothing after t = 0 has no metrics at all
-    summ.loc[failed, "settling_time"] = float("nan")
-    nodata = failed & summ["max_abs_body_theta"].isna()
-    summ.loc[nodata, [c for c in mets.columns if c not in ("instance", "settled")]] = float("nan")
-    long = pd.DataFrame(columns=["instance", "t", "variable", "value"])
-    if study.timeseries_columns:
-        every = max(1, int(round((study.timeseries_dt or study.output_dt) / study.output_dt)))
-        if every > 1:
-            # a kept envelope covers every interval since the previously kept time, not only
-            # the last one: no peak is lost by thinning the series
-            ts = ts.copy()
-            for c in PEAK_NAMES:
-                ts[c] = _window_max(ts, c, every)
-        kept = ts[ts.groupby("instance").cumcount() % every == 0]
-        long = kept.melt(id_vars=["instance", "t"], value_vars=list(study.timeseries_columns),
-                         var_name="variable", value_name="value")
-    wear = res.wear_profiles.copy()
-    if len(wear):
-        wear["instance"] += first
-    return Shard(index, first, len(params), summ, long, wear, wall_s=time.perf_counter() - t0,
-                 sim_wall_s=res.wall_time, worker=worker)
-
-
-def _user_metrics(study: EnsembleStudy, summ: pd.DataFrame, ts: pd.DataFrame) -> pd.DataFrame:
-    """The study's own metrics (:class:`tisolar.study.Metric`), one value per instance from its
-    series; NaN where the function raises or gives no finite number (a warning says so)."""
-    import math
-    import warnings
-
-    from .study import StudyWarning
-    by = dict(tuple(ts.groupby("instance", sort=False)))
-    values, errors = {}, {}
-    for name, metric in study.metrics.items():
-        col = []
-        for i in summ["instance"]:
-            series = by.get(i)
-            try:
-                v = float(metric.function(series.reset_index(drop=True))) if series is not None else math.nan
-                if not math.isfinite(v):
-                    raise ValueError(f"gave {v}")
-            except Exception as e:      # noqa: BLE001 - the user's code: any error is that instance's NaN
-                errors.setdefault(name, [0, f"instance {i}: {type(e).__name__}: {e}"])[0] += 1
-                v = math.nan
-            col.append(v)
-        values[name] = col
-    for name, (count, first) in errors.items():
-        warnings.warn(StudyWarning(f"metric {name!r} gave no value for {count} instance(s) of shard at "
-                                   f"{int(summ['instance'].iloc[0])} (NaN there); first: {first}"), stacklevel=3)
-    return pd.concat([summ, pd.DataFrame(values, index=summ.index)], axis=1)
-
-
-def _window_max(ts: pd.DataFrame, col: str, every: int) -> pd.Series:
-    """Per instance, the max of ``col`` over the frames since the previous kept frame (the
-    frames kept are every ``every``-th: 0, every, 2 every, …)."""
-    k = ts.groupby("instance").cumcount()
-    block = (k + every - 1) // every          # frame 0 alone, then (1..every), (every+1..2 every), …
-    return ts.groupby([ts["instance"], block])[col].transform("max")
 
 
 @dataclass

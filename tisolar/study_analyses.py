@@ -2,7 +2,8 @@
 the polynomial-chaos surrogate and its Sobol indices (``[surrogate]``, :mod:`tisolar.surrogate`)
 — how the table is read and checked before the run, and the tables and plots it gives after.
 
-``[surrogate]`` (on a ``[sample]`` design, not crossed with a grid): ``method = "chaos"``,
+``[surrogate]`` (on a ``[sample]`` design, not crossed with a grid): ``method = "chaos"`` (or
+``"kriging"``, a Gaussian process, for outputs a chaos fits poorly: its Q2 says which),
 ``degrees`` (the total degrees tried, the best cross-validated one is used; default [2, 3, 4]),
 ``outputs`` (default: the ``[mc]`` columns), ``folds`` (K-fold validation, default 10),
 ``n_boot`` (bootstrap refits of the intervals, default 100).
@@ -31,8 +32,9 @@ def _integer(where: str, v, lo: int, hi: int, error) -> int:
 def parse_surrogate(where: str, table: dict, *, sampled: bool, crossed: bool, default_outputs, error,
                     correlated: bool = False) -> dict:
     """The checked ``[surrogate]`` table (``error``: the exception class to raise)."""
-    if table.get("method", "chaos") != "chaos":
-        raise error(f"{where} [surrogate] method = {table['method']!r} is invalid: allowed 'chaos'")
+    method = table.get("method", "chaos")
+    if method not in ("chaos", "kriging"):
+        raise error(f"{where} [surrogate] method = {method!r} is invalid: allowed 'chaos', 'kriging'")
     if not sampled or crossed:
         raise error(f"{where} [surrogate]: a chaos is fitted to a random sample of the inputs; it needs a "
                     "[sample] design, not crossed with a [grid] (a [sensitivity] design has its own indices)")
@@ -48,13 +50,14 @@ def parse_surrogate(where: str, table: dict, *, sampled: bool, crossed: bool, de
         raise error(f"{where} [surrogate] outputs = {outputs!r} is invalid: a list of summary columns "
                     "(or give [mc] columns)")
     folds = _integer(f"{where} [surrogate] folds", table.get("folds", 10), 2, 100, error)
-    n_boot = _integer(f"{where} [surrogate] n_boot", table.get("n_boot", 100), 2, 10000, error)
     try:
         from .surrogate import require_openturns
         require_openturns()
     except ImportError as e:
         raise error(f"{where} [surrogate]: {e}") from None
-    return dict(method="chaos", degrees=degrees, outputs=outputs, folds=folds, n_boot=n_boot)
+    n_boot = _integer(f"{where} [surrogate] n_boot", table.get("n_boot", 100 if method == "chaos" else 30), 2,
+                      10000, error)
+    return dict(method=method, degrees=degrees, outputs=outputs, folds=folds, n_boot=n_boot)
 
 
 def write_surrogate(spec, s, out: Path) -> list[Path]:
@@ -65,28 +68,35 @@ def write_surrogate(spec, s, out: Path) -> list[Path]:
 
     from .files import write_csv
     from .plotting import plot_sobol
-    from .surrogate import chaos_indices
+    from .surrogate import chaos_indices, kriging_indices
     from .units import axis_label
     sur = spec.surrogate
+    method = sur.get("method", "chaos")
     ok = s[s["status"] == "finished"]
     inputs = [k for k in spec.sampled if k in ok.columns]
     files, idx, pairs, checks = [], [], [], []
     for o in sur["outputs"]:
         try:
-            r = chaos_indices(ok, inputs, o, spec.dists, degrees=sur["degrees"], folds=sur["folds"],
-                              n_boot=sur["n_boot"], seed=spec.study.seed or 0)
+            if method == "chaos":
+                r = chaos_indices(ok, inputs, o, spec.dists, degrees=sur["degrees"], folds=sur["folds"],
+                                  n_boot=sur["n_boot"], seed=spec.study.seed or 0)
+            else:
+                r = kriging_indices(ok, inputs, o, spec.dists, folds=sur["folds"], n_boot=sur["n_boot"],
+                                    seed=spec.study.seed or 0)
         except ValueError:
             continue          # too few finished members, or a constant output (e.g. a --quick run)
         meta = dict(output=o, degree=r.degree, Q2=r.q2, rows=r.rows)
         idx.append(r.indices.assign(**meta))
         pairs.append(r.pairs.assign(**meta))
         checks.append(r.validation.assign(output=o))
-        files.append(plot_sobol(r.indices, out / f"chaos_{o}.png",
-                                output_label=f"{axis_label(o)} (chaos of degree {r.degree}, Q² = {r.q2:.2f})"))
+        what = f"chaos of degree {r.degree}" if method == "chaos" else "Kriging"
+        files.append(plot_sobol(r.indices, out / f"{method}_{o}.png",
+                                output_label=f"{axis_label(o)} ({what}, Q² = {r.q2:.2f})"))
     if idx:
-        files[:0] = [write_csv(pd.concat(idx, ignore_index=True), out / "chaos_indices.csv"),
-                     write_csv(pd.concat(pairs, ignore_index=True), out / "chaos_pairs.csv"),
-                     write_csv(pd.concat(checks, ignore_index=True), out / "chaos_validation.csv")]
+        files[:0] = [write_csv(pd.concat(idx, ignore_index=True), out / f"{method}_indices.csv"),
+                     write_csv(pd.concat(checks, ignore_index=True), out / f"{method}_validation.csv")]
+        if method == "chaos":
+            files.insert(1, write_csv(pd.concat(pairs, ignore_index=True), out / "chaos_pairs.csv"))
     return files
 
 

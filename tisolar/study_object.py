@@ -160,6 +160,12 @@ class Study:
         from .surrogate import chaos_indices
         return chaos_indices(self._finished(), self._inputs(), output, self.spec.dists, **options)
 
+    def kriging(self, output: str, **options):
+        """A Gaussian process of ``output`` fitted to the sample's runs
+        (:func:`tisolar.surrogate.kriging_indices`: S1, ST with intervals, Q²)."""
+        from .surrogate import kriging_indices
+        return kriging_indices(self._finished(), self._inputs(), output, self.spec.dists, **options)
+
     def maps(self) -> dict[str, pd.DataFrame]:
         """The study file's maps (``wear``, ``stability``) over the finished runs."""
         from .reductions import random_members

@@ -33,7 +33,7 @@ from typing import Mapping, Sequence
 import numpy as np
 import pandas as pd
 
-__all__ = ["ChaosIndices", "chaos_indices", "require_openturns", "openturns_marginal"]
+__all__ = ["ChaosIndices", "chaos_indices", "kriging_indices", "require_openturns", "openturns_marginal"]
 
 
 def require_openturns():
@@ -168,3 +168,83 @@ def chaos_indices(table: pd.DataFrame, inputs: Sequence[str], output: str, dists
     checks[best]["terms"] = int(result.getIndices().getSize())
     validation = pd.DataFrame(checks)
     return ChaosIndices(output, indices, pair_table, validation, degree, float(checks[best]["Q2"]), n)
+
+
+def _unit_inputs(ot, x, marginals):
+    """The inputs mapped through their own CDFs to (0, 1): the Gaussian process lives there."""
+    return np.column_stack([np.asarray(m.computeCDF(ot.Sample(x[:, [j]])))[:, 0] for j, m in enumerate(marginals)])
+
+
+def _kriging(ot, u, y):
+    """A Gaussian process of ``y`` over ``u`` (unit cube): Matérn 5/2 with one length scale per
+    input and a constant trend, hyperparameters by maximum likelihood (OpenTURNS)."""
+    d = u.shape[1]
+    algo = ot.KrigingAlgorithm(ot.Sample(u), ot.Sample(y[:, None]), ot.MaternModel([0.3] * d, [1.0], 2.5),
+                               ot.ConstantBasisFactory(d).build())
+    algo.setOptimizeParameters(True)
+    algo.run()
+    return algo.getResult().getMetaModel()
+
+
+def kriging_indices(table: pd.DataFrame, inputs: Sequence[str], output: str, dists: Mapping[str, object], *,
+                    folds: int = 10, n_boot: int = 30, base_rows: int = 2048, level: float = 0.95,
+                    seed: int = 0) -> ChaosIndices:
+    """Sobol indices of ``output`` from a Gaussian process (Kriging) fitted to the rows of
+    ``table``, where a chaos fits poorly (an output that oscillates in an input: docs/studies.md).
+
+    The process (Matérn 5/2, a length scale per input, maximum likelihood) is fitted on the
+    inputs mapped to (0, 1) by their own CDFs; Q2 by K-fold cross-validation, hyperparameters
+    refitted in every fold; S1 and ST of its mean by Saltelli/Jansen over ``base_rows`` × (d + 2)
+    evaluations (:func:`tisolar.sensitivity.sobol_indices`); intervals Ŝ ± z·sd* over
+    ``n_boot`` bootstrap refits of the process, each with a fresh design, so that they carry
+    both the runs' sampling and the integration. Returned in a :class:`ChaosIndices` (``degree``
+    0, ``pairs`` empty: the process gives no second-order indices here)."""
+    from scipy import stats
+
+    from . import arguments as arg
+    from .sampling import Uniform
+    from .sensitivity import _indices, saltelli_design
+    ot = require_openturns()
+    level = arg.level(level)
+    folds, n_boot = arg.count(folds, "folds", 2), arg.count(n_boot, "n_boot", 2)
+    base_rows = arg.count(base_rows, "base_rows", 64)
+    cols = arg.columns(table, list(inputs), "inputs") + arg.columns(table, output, "output")
+    missing = [k for k in inputs if k not in dists]
+    if missing:
+        raise arg.ArgumentError(f"dists: no distribution for the inputs {missing}")
+    data = table[cols].astype(float).replace([np.inf, -np.inf], np.nan).dropna()
+    x, y = data[list(inputs)].to_numpy(), data[output].to_numpy()
+    n, d = len(y), len(inputs)
+    if n < 2 * folds or n < d + 2:
+        raise arg.ArgumentError(f"{n} complete rows are too few for a Kriging of {d} inputs validated in {folds} folds")
+    if not np.var(y) > 0:
+        raise arg.ArgumentError(f"output {output!r} is constant over the rows: it has no variance to share")
+    u = _unit_inputs(ot, x, [openturns_marginal(dists[k]) for k in inputs])
+    ys = (y - y.mean()) / y.std()
+    fold = np.random.default_rng(seed).permutation(n) % folds
+    pred = np.empty(n)
+    for k in range(folds):
+        train, test = fold != k, fold == k
+        pred[test] = np.asarray(_kriging(ot, u[train], ys[train])(ot.Sample(u[test])))[:, 0]
+    q2 = 1.0 - float(np.mean((ys - pred) ** 2)) / float(np.var(ys))
+    unit = {k: Uniform(0.0, 1.0) for k in inputs}
+
+    def indices(model, design_seed):
+        design = saltelli_design(unit, base_rows, design_seed)
+        f = np.asarray(model(ot.Sample(design.table[list(inputs)].to_numpy())))[:, 0]
+        return np.concatenate(_indices(*design.split(f)))
+    est = indices(_kriging(ot, u, ys), seed)
+    rng = np.random.default_rng(seed + 1)
+    boot = []
+    for b in range(n_boot):
+        pick = rng.integers(0, n, n)
+        if np.var(ys[pick]) > 0:
+            boot.append(indices(_kriging(ot, u[pick], ys[pick]), seed + 2 + b))
+    sd = np.std(np.array(boot), axis=0, ddof=1)
+    z = stats.norm.ppf(0.5 + level / 2)
+    s1, st, sd1, sdt = est[:d], est[d:], sd[:d], sd[d:]
+    tab = pd.DataFrame(dict(input=list(inputs), S1=s1, S1_low=s1 - z * sd1, S1_high=s1 + z * sd1,
+                            ST=st, ST_low=st - z * sdt, ST_high=st + z * sdt))
+    validation = pd.DataFrame([dict(degree=0, terms=None, Q2=q2, chosen=True)])
+    pairs = pd.DataFrame(columns=["input_a", "input_b", "S2", "S2_low", "S2_high"])
+    return ChaosIndices(output, tab, pairs, validation, 0, q2, n)

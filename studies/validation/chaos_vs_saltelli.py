@@ -5,7 +5,7 @@ that a Saltelli design needs n (d + 2) runs for?
 Reads a finished ``studies/sensitivity_clearance_first_order.toml`` folder (its design rows,
 not the noise replicates), fits a chaos per output (:func:`tisolar.surrogate.chaos_indices`:
 degrees 2–5 tried, the best 10-fold cross-validated Q2 used, 200 bootstrap refits for the
-intervals) and writes ``chaos_vs_saltelli.csv`` and the second-order indices ``chaos_pairs.csv``; with ``--saltelli`` (the Saltelli study's
+intervals) and a Gaussian process (:func:`tisolar.surrogate.kriging_indices`, 50 refits), and writes ``chaos_vs_saltelli.csv`` and the second-order indices ``chaos_pairs.csv``; with ``--saltelli`` (the Saltelli study's
 ``sobol_indices.csv``) its S_T and intervals are joined and each input marked where the two
 intervals overlap.
 
@@ -25,7 +25,7 @@ from tisolar import load
 from tisolar.files import write_csv
 from tisolar.reductions import design_rows
 from tisolar.studyfile import load_study
-from tisolar.surrogate import chaos_indices
+from tisolar.surrogate import chaos_indices, kriging_indices
 
 ROOT = Path(__file__).parents[2]
 OUTPUTS = ["max_wear_depth", "max_abs_contact_force", "max_abs_late_body_theta"]
@@ -36,19 +36,24 @@ def main(argv=None) -> int:
     ap.add_argument("--sample", required=True, help="folder of the finished first-order study")
     ap.add_argument("--saltelli", help="sobol_indices.csv of the Saltelli study")
     ap.add_argument("--out", default="out/chaos")
-    ap.add_argument("--n-boot", type=int, default=200)
+    ap.add_argument("--n-boot", type=int, default=200, help="bootstrap refits of the chaos")
+    ap.add_argument("--kriging-boot", type=int, default=50, help="bootstrap refits of the Gaussian process")
     args = ap.parse_args(argv)
     spec = load_study(ROOT / "studies" / "sensitivity_clearance_first_order.toml")
     s = design_rows(load(args.sample).summary)
     s = s[s["status"] == "finished"]
     rows, pairs = [], []
     for o in OUTPUTS:
-        t0 = time.perf_counter()
-        r = chaos_indices(s, spec.sampled, o, spec.dists, degrees=(2, 3, 4, 5), n_boot=args.n_boot)
-        rows.append(r.indices.assign(output=o, degree=r.degree, Q2=r.q2, rows=r.rows,
-                                     wall_s=time.perf_counter() - t0))
-        pairs.append(r.pairs.assign(output=o, degree=r.degree, Q2=r.q2))
-        print(f"{o}: degree {r.degree}, Q2 = {r.q2:.3f}, {r.rows} rows, {time.perf_counter() - t0:.1f} s")
+        for method in ("chaos", "kriging"):
+            t0 = time.perf_counter()
+            if method == "chaos":
+                r = chaos_indices(s, spec.sampled, o, spec.dists, degrees=(2, 3, 4, 5), n_boot=args.n_boot)
+                pairs.append(r.pairs.assign(output=o, degree=r.degree, Q2=r.q2))
+            else:
+                r = kriging_indices(s, spec.sampled, o, spec.dists, n_boot=args.kriging_boot)
+            wall = time.perf_counter() - t0
+            rows.append(r.indices.assign(output=o, method=method, degree=r.degree, Q2=r.q2, rows=r.rows, wall_s=wall))
+            print(f"{o}, {method}: degree {r.degree}, Q2 = {r.q2:.3f}, {r.rows} rows, {wall:.1f} s")
     tab = pd.concat(rows, ignore_index=True)
     if args.saltelli:
         sal = pd.read_csv(args.saltelli)[["output", "input", "ST", "ST_low", "ST_high"]]

@@ -93,7 +93,7 @@ def test_nothing_inside_imports_the_package_top():
 
 def test_the_graph_sees_lazy_imports():
     g = import_graph()
-    assert "tisolar.runner" in g["tisolar.shards"]            # imported inside run_shard
+    assert "tisolar.runner" in g["tisolar.shard_run"]         # imported inside run_shard
     assert "tisolar.params.instance" in g["tisolar.params.table"]
 
 

@@ -94,3 +94,22 @@ def test_a_study_file_surrogate_end_to_end(tmp_path):
     assert set(ix["input"]) == {"preload_angle", "spring.stiffness"} and (ix["Q2"] > 0.9).all()
     assert (out / "chaos_max_abs_body_theta.png").is_file() and (out / "chaos_pairs.csv").is_file()
     load(out)                                   # every written table is in the manifest
+
+
+def test_kriging_gives_the_indices_of_an_output_a_chaos_cannot_follow():
+    """An output that oscillates in one input (sin 3πa): a degree-≤4 chaos misses part of it,
+    the Gaussian process follows it; its indices match the closed form within their intervals."""
+    from tisolar.surrogate import kriging_indices
+    d = {"a": Uniform(0.0, 1.0), "b": Uniform(0.0, 1.0)}
+    t = latin_hypercube(d, 120, seed=4)
+    t["y"] = np.sin(3 * np.pi * t["a"]) + 0.3 * t["b"]
+    # V(sin 3πa) = 1/2 − (2/(3π))², V(0.3 b) = 0.09/12; additive: S1 = ST
+    va, vb = 0.5 - (2 / (3 * np.pi)) ** 2, 0.09 / 12
+    want = np.array([va, vb]) / (va + vb)
+    gp = kriging_indices(t, ["a", "b"], "y", d, folds=5, n_boot=8, base_rows=1024)
+    pce = chaos_indices(t, ["a", "b"], "y", d, degrees=(2, 3, 4), folds=5, n_boot=5)
+    assert gp.q2 > 0.999 and gp.q2 > pce.q2
+    ix = gp.indices.set_index("input")
+    for k, w in zip("ab", want):
+        assert ix.loc[k, "ST_low"] <= w <= ix.loc[k, "ST_high"], (k, w, ix.loc[k].to_dict())
+        assert ix.loc[k, "S1"] == pytest.approx(w, abs=0.03)
