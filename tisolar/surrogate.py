@@ -80,6 +80,24 @@ class ChaosIndices:
     rows: int
 
 
+def _rows(table, inputs, output, dists, folds: int, what: str):
+    """The complete rows (inputs and output finite) as arrays, after the checks every surrogate
+    needs: the columns exist and hold numbers, every input has a law, enough rows, a variance."""
+    from . import arguments as arg
+    cols = arg.columns(table, list(inputs), "inputs") + arg.columns(table, output, "output")
+    missing = [k for k in inputs if k not in dists]
+    if missing:
+        raise arg.ArgumentError(f"dists: no distribution for the inputs {missing}")
+    data = table[cols].astype(float).replace([np.inf, -np.inf], np.nan).dropna()
+    x, y = data[list(inputs)].to_numpy(), data[output].to_numpy()
+    if len(y) < 2 * folds or len(y) < len(inputs) + 2:
+        raise arg.ArgumentError(f"{len(y)} complete rows are too few for {what} of {len(inputs)} inputs validated "
+                                f"in {folds} folds")
+    if not np.var(y) > 0:
+        raise arg.ArgumentError(f"output {output!r} is constant over the rows: it has no variance to share")
+    return x, y
+
+
 def _fit(ot, x, y, marginals, degree: int):
     basis = ot.OrthogonalProductPolynomialFactory([ot.StandardDistributionPolynomialFactory(m) for m in marginals])
     size = basis.getEnumerateFunction().getStrataCumulatedCardinal(degree)
@@ -132,17 +150,8 @@ def chaos_indices(table: pd.DataFrame, inputs: Sequence[str], output: str, dists
     degrees = [arg.count(p, "degrees", 1) for p in degrees]
     if not degrees:
         raise arg.ArgumentError("degrees: at least one degree is required")
-    cols = arg.columns(table, list(inputs), "inputs") + arg.columns(table, output, "output")
-    missing = [k for k in inputs if k not in dists]
-    if missing:
-        raise arg.ArgumentError(f"dists: no distribution for the inputs {missing}")
-    data = table[cols].astype(float).replace([np.inf, -np.inf], np.nan).dropna()
-    x, y = data[list(inputs)].to_numpy(), data[output].to_numpy()
+    x, y = _rows(table, inputs, output, dists, folds, "a chaos")
     n, d = len(y), len(inputs)
-    if n < 2 * folds or n < d + 2:
-        raise arg.ArgumentError(f"{n} complete rows are too few for a chaos of {d} inputs validated in {folds} folds")
-    if not np.var(y) > 0:
-        raise arg.ArgumentError(f"output {output!r} is constant over the rows: it has no variance to share")
     marginals = [openturns_marginal(dists[k]) for k in inputs]
     checks = [dict(degree=p, terms=None, Q2=_q2(ot, x, y, marginals, p, folds, seed)) for p in degrees]
     best = max(range(len(checks)), key=lambda i: -np.inf if np.isnan(checks[i]["Q2"]) else checks[i]["Q2"])
@@ -208,17 +217,8 @@ def kriging_indices(table: pd.DataFrame, inputs: Sequence[str], output: str, dis
     level = arg.level(level)
     folds, n_boot = arg.count(folds, "folds", 2), arg.count(n_boot, "n_boot", 2)
     base_rows = arg.count(base_rows, "base_rows", 64)
-    cols = arg.columns(table, list(inputs), "inputs") + arg.columns(table, output, "output")
-    missing = [k for k in inputs if k not in dists]
-    if missing:
-        raise arg.ArgumentError(f"dists: no distribution for the inputs {missing}")
-    data = table[cols].astype(float).replace([np.inf, -np.inf], np.nan).dropna()
-    x, y = data[list(inputs)].to_numpy(), data[output].to_numpy()
+    x, y = _rows(table, inputs, output, dists, folds, "a Kriging")
     n, d = len(y), len(inputs)
-    if n < 2 * folds or n < d + 2:
-        raise arg.ArgumentError(f"{n} complete rows are too few for a Kriging of {d} inputs validated in {folds} folds")
-    if not np.var(y) > 0:
-        raise arg.ArgumentError(f"output {output!r} is constant over the rows: it has no variance to share")
     u = _unit_inputs(ot, x, [openturns_marginal(dists[k]) for k in inputs])
     ys = (y - y.mean()) / y.std()
     fold = np.random.default_rng(seed).permutation(n) % folds
