@@ -204,9 +204,10 @@ def kriging_indices(table: pd.DataFrame, inputs: Sequence[str], output: str, dis
     The process (Matérn 5/2, a length scale per input, maximum likelihood) is fitted on the
     inputs mapped to (0, 1) by their own CDFs; Q2 by K-fold cross-validation, hyperparameters
     refitted in every fold; S1 and ST of its mean by Saltelli/Jansen over ``base_rows`` × (d + 2)
-    evaluations (:func:`tisolar.sensitivity.sobol_indices`); intervals Ŝ ± z·sd* over
-    ``n_boot`` bootstrap refits of the process, each with a fresh design, so that they carry
-    both the runs' sampling and the integration. Returned in a :class:`ChaosIndices` (``degree``
+    evaluations (:func:`tisolar.sensitivity.sobol_indices`); intervals Ŝ ± z·sd, sd from
+    ``n_boot`` refits on half-samples drawn without replacement (each with a fresh design, so
+    that they carry both the runs' sampling and the integration; a bootstrap's repeated points
+    break the likelihood of an interpolating process). Returned in a :class:`ChaosIndices` (``degree``
     0, ``pairs`` empty: the process gives no second-order indices here)."""
     from scipy import stats
 
@@ -234,13 +235,18 @@ def kriging_indices(table: pd.DataFrame, inputs: Sequence[str], output: str, dis
         f = np.asarray(model(ot.Sample(design.table[list(inputs)].to_numpy())))[:, 0]
         return np.concatenate(_indices(*design.split(f)))
     est = indices(_kriging(ot, u, ys), seed)
+    # half-samples without replacement, not the bootstrap: a resample's repeated points make the
+    # likelihood's length scales collapse (an interpolating process through duplicates); the
+    # spread of half-sample estimates, scaled by √(m (n − 1) / (n (n − m))), is the full
+    # sample's (for a mean exactly; the classical half-sampling estimate)
     rng = np.random.default_rng(seed + 1)
-    boot = []
+    m = n // 2
+    half = []
     for b in range(n_boot):
-        pick = rng.integers(0, n, n)
+        pick = rng.choice(n, m, replace=False)
         if np.var(ys[pick]) > 0:
-            boot.append(indices(_kriging(ot, u[pick], ys[pick]), seed + 2 + b))
-    sd = np.std(np.array(boot), axis=0, ddof=1)
+            half.append(indices(_kriging(ot, u[pick], ys[pick]), seed + 2 + b))
+    sd = np.std(np.array(half), axis=0, ddof=1) * np.sqrt(m * (n - 1) / (n * (n - m)))
     z = stats.norm.ppf(0.5 + level / 2)
     s1, st, sd1, sdt = est[:d], est[d:], sd[:d], sd[d:]
     tab = pd.DataFrame(dict(input=list(inputs), S1=s1, S1_low=s1 - z * sd1, S1_high=s1 + z * sd1,
