@@ -385,6 +385,11 @@ def main(argv=None) -> int:
     warnings.showwarning = show_warning
     try:
         return args.func(args)
+    except BrokenPipeError:
+        # `tisolar params | head`: the reader has gone (a ConnectionError: before those); say nothing more
+        with contextlib.suppress(OSError):
+            sys.stdout = open(os.devnull, "w")
+        return 0
     except (UsageError, ParamError, StudyFileError, StudyError, LimitError, OutDirError, ExprError,
             FileExistsError, ConnectionError, ResultError) as e:
         print(f"error: {e}", file=sys.stderr)
@@ -396,11 +401,6 @@ def main(argv=None) -> int:
         what = "terminated (SIGTERM)" if isinstance(e, Terminated) else "interrupted (Ctrl-C)"
         print(f"\nerror: {what}; {way_on(args, argv)}", file=sys.stderr)
         return 143 if isinstance(e, Terminated) else 130
-    except BrokenPipeError:
-        # `tisolar params | head`: the reader has gone; say nothing more
-        with contextlib.suppress(OSError):
-            sys.stdout = open(os.devnull, "w")
-        return 0
     except ImportError as e:
         if "distributed" in str(e):
             print(f"error: {e}", file=sys.stderr)

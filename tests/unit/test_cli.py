@@ -31,3 +31,25 @@ def test_run_rejects_bad_set(tmp_path, capsys):
     rc = main(["run", "--model", "III", "--set", "spring.preload_angle=-2", "--out", str(tmp_path)])
     assert rc == 2
     assert "spring.preload_angle = -2" in capsys.readouterr().err
+
+
+def test_papercuts(tmp_path, capsys):
+    """`tisolar params | head` ends quietly; the help lists every command; the clearance alias
+    is a parameter users can find; a misspelt clearance is corrected to it."""
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+    root = Path(__file__).parents[2]
+    env = dict(os.environ, PYTHONPATH=str(root))
+    cmd = f"{sys.executable} -c 'from tisolar.cli import main; main([\"params\"])' | head -1"
+    done = subprocess.run(cmd, shell=True, capture_output=True, text=True, env=env)
+    assert done.stdout.strip() and "Broken pipe" not in done.stderr and "Traceback" not in done.stderr
+    from tisolar.cli import build_parser, main
+    usage = build_parser().format_help()
+    for command in ("run", "validate", "ensemble", "life", "paper", "presets", "params"):
+        assert command in usage
+    assert main(["params"]) == 0
+    assert any(line.startswith("clearance ") for line in capsys.readouterr().out.splitlines())
+    assert main(["run", "--set", "clearence=1e-4", "--out", str(tmp_path / "o")]) == 2
+    assert "did you mean clearance" in capsys.readouterr().err
