@@ -13,7 +13,7 @@ import numpy as np
 import pandas as pd
 
 __all__ = ["Uniform", "Normal", "TruncNormal", "LogNormal", "Discrete", "ScipyDistribution",
-           "distribution_from_dict", "GaussianCopula", "copula_from_dict", "grid", "monte_carlo",
+           "distribution_from_dict", "Copula", "copula_from_dict", "grid", "monte_carlo",
            "latin_hypercube", "sample", "SAMPLERS"]
 
 
@@ -158,20 +158,22 @@ def distribution_from_dict(name: str, spec: Mapping) -> object:
 
 
 @dataclass(frozen=True)
-class GaussianCopula:
-    """Rank correlations between sampled inputs, imposed on a sample by Iman and Conover's
-    (1982) reordering: each input keeps exactly the values its design drew (so a Latin
-    hypercube stays one, and every marginal is exact), and the rows are paired so that the
-    ranks follow a Gaussian copula whose Spearman correlations are ``spearman`` (Pearson
-    r = 2 sin(π ρ_S / 6) between the normal scores)."""
+class Copula:
+    """Rank dependence between sampled inputs, imposed on a sample by Iman and Conover's (1982)
+    reordering: each input keeps exactly the values its design drew (so a Latin hypercube stays
+    one, and every marginal is exact), and the rows are paired so that the ranks follow an
+    elliptical copula — ``kind = "gaussian"``, or ``"student"`` with ``dof`` degrees of freedom
+    (tail dependence: extremes of correlated inputs come together) — of correlation matrix
+    ``matrix``. The matrix is the elliptical law's r, from the declared rank correlations:
+    Kendall's τ gives r = sin(π τ / 2) for both kinds exactly, Spearman's ρ_S gives
+    r = 2 sin(π ρ_S / 6) for the Gaussian (the Student copula has no closed form for it)."""
     names: tuple
-    spearman: tuple            # d × d, as nested tuples
-
-    def pearson(self) -> np.ndarray:
-        return 2.0 * np.sin(np.pi * np.asarray(self.spearman, float) / 6.0)
+    matrix: tuple            # d × d, nested tuples
+    kind: str = "gaussian"
+    dof: float = 0.0
 
     def apply(self, table: pd.DataFrame, seed: int) -> pd.DataFrame:
-        from scipy.stats import norm
+        from scipy.stats import chi2, norm
         n, d = len(table), len(self.names)
         if n < d + 2:
             return table
@@ -179,30 +181,47 @@ class GaussianCopula:
         scores = norm.ppf(np.arange(1, n + 1) / (n + 1))
         s = np.column_stack([rng.permutation(scores) for _ in range(d)])
         # remove the scores' own chance correlation, then impose the target
-        t = s @ np.linalg.inv(np.linalg.cholesky(np.corrcoef(s, rowvar=False))).T @ np.linalg.cholesky(self.pearson()).T
+        t = s @ np.linalg.inv(np.linalg.cholesky(np.corrcoef(s, rowvar=False))).T \
+            @ np.linalg.cholesky(np.asarray(self.matrix, float)).T
+        if self.kind == "student":
+            # one χ²_ν draw per row scales all its scores: the Student law's common radius
+            t = t / np.sqrt(chi2.ppf((rng.permutation(n) + 0.5) / n, self.dof) / self.dof)[:, None]
         out = table.copy()
         for j, k in enumerate(self.names):
             out[k] = np.sort(table[k].to_numpy())[np.argsort(np.argsort(t[:, j], kind="stable"), kind="stable")]
         return out
 
 
-def copula_from_dict(spec: Mapping, names: Sequence[str]) -> GaussianCopula:
-    """``{"kind": "gaussian", "pairs": [[a, b, ρ_S], …]}`` → the copula of the inputs it names
-    (the others stay independent); ValueError naming what is wrong."""
-    extra = set(spec) - {"kind", "pairs"}
+def copula_from_dict(spec: Mapping, names: Sequence[str]) -> Copula:
+    """``{"kind": "gaussian" | "student", "dof": ν, "measure": "spearman" | "kendall",
+    "pairs": [[a, b, ρ], …]}`` → the copula of the inputs it names (the others stay
+    independent; pairs not given are 0); ValueError naming what is wrong."""
+    extra = set(spec) - {"kind", "pairs", "measure", "dof"}
     if extra:
-        raise ValueError(f"copula: unknown keys {sorted(extra)}; its keys are kind, pairs")
-    if spec.get("kind", "gaussian") != "gaussian":
-        raise ValueError(f"copula kind = {spec.get('kind')!r} is invalid: allowed 'gaussian'")
+        raise ValueError(f"copula: unknown keys {sorted(extra)}; its keys are kind, measure, dof, pairs")
+    kind = spec.get("kind", "gaussian")
+    if kind not in ("gaussian", "student"):
+        raise ValueError(f"copula kind = {kind!r} is invalid: allowed 'gaussian', 'student'")
+    measure = spec.get("measure", "spearman" if kind == "gaussian" else "kendall")
+    if measure not in ("spearman", "kendall"):
+        raise ValueError(f"copula measure = {measure!r} is invalid: allowed 'spearman', 'kendall'")
+    if kind == "student" and measure != "kendall":
+        raise ValueError("copula kind = 'student' takes Kendall's τ (measure = 'kendall'): its Spearman ρ has "
+                         "no closed form")
+    dof = spec.get("dof")
+    if kind == "student" and (isinstance(dof, bool) or not isinstance(dof, (int, float)) or not dof > 0):
+        raise ValueError(f"copula dof = {dof!r} is invalid: the Student copula needs dof = a number > 0")
+    if kind == "gaussian" and dof is not None:
+        raise ValueError("copula dof is for kind = 'student'")
     pairs = spec.get("pairs")
     if not isinstance(pairs, list) or not pairs:
-        raise ValueError("copula pairs: a list of [input, input, Spearman ρ] is required")
+        raise ValueError(f"copula pairs: a list of [input, input, {measure} correlation] is required")
     used: list[str] = []
     given = {}
     for i, p in enumerate(pairs):
         if not (isinstance(p, (list, tuple)) and len(p) == 3 and all(isinstance(x, str) for x in p[:2])
                 and isinstance(p[2], (int, float)) and not isinstance(p[2], bool)):
-            raise ValueError(f"copula pairs[{i}] = {p!r} is invalid: [input, input, Spearman ρ] is required")
+            raise ValueError(f"copula pairs[{i}] = {p!r} is invalid: [input, input, correlation] is required")
         a, b, rho = p
         for k in (a, b):
             if k not in names:
@@ -217,12 +236,12 @@ def copula_from_dict(spec: Mapping, names: Sequence[str]) -> GaussianCopula:
     m = np.eye(len(used))
     for key, rho in given.items():
         a, b = sorted(key, key=used.index)
-        m[used.index(a), used.index(b)] = m[used.index(b), used.index(a)] = rho
-    c = GaussianCopula(tuple(used), tuple(map(tuple, m)))
-    if np.min(np.linalg.eigvalsh(c.pearson())) <= 1e-10:
+        r = 2.0 * np.sin(np.pi * rho / 6.0) if measure == "spearman" else np.sin(np.pi * rho / 2.0)
+        m[used.index(a), used.index(b)] = m[used.index(b), used.index(a)] = r
+    if np.min(np.linalg.eigvalsh(m)) <= 1e-10:
         raise ValueError("copula pairs: these correlations are not a valid correlation matrix (not positive "
                          "definite): no joint law has them")
-    return c
+    return Copula(tuple(used), tuple(map(tuple, m)), kind, float(dof or 0.0))
 
 
 def grid(axes: Mapping[str, Sequence]) -> pd.DataFrame:
@@ -258,10 +277,10 @@ smallest pairwise distance)."""
 
 
 def sample(method: str, dists: Mapping[str, object], n: int, seed: int,
-           copula: GaussianCopula | None = None) -> pd.DataFrame:
+           copula: Copula | None = None) -> pd.DataFrame:
     """n rows from the named design; every row is fixed by the seed alone (so the table,
     hence the results, do not depend on chunking or on the number of workers); with a
-    ``copula``, its rank correlations imposed on the drawn values (:class:`GaussianCopula`)."""
+    ``copula``, its rank dependence imposed on the drawn values (:class:`Copula`)."""
     table = _independent(method, dists, n, seed)
     return copula.apply(table, seed) if copula is not None else table
 

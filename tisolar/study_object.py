@@ -37,7 +37,7 @@ class Study:
     def sample(cls, dists: Mapping[str, object], n: int, *, method: str = "lhs", seed: int = 0, copula=None,
                mc: Sequence[str] = (), **study) -> "Study":
         """``n`` rows drawn from ``dists`` (:mod:`tisolar.sampling`; ``copula``: a
-        :class:`tisolar.sampling.GaussianCopula`) as an :class:`tisolar.ensemble.EnsembleStudy`
+        :class:`tisolar.sampling.Copula`) as an :class:`tisolar.ensemble.EnsembleStudy`
         (``study``: ``base``, ``t_end``, ``chunk_size``, … ); ``mc``: the columns that
         :meth:`statistics` takes by default."""
         from .sampling import sample

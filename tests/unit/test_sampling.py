@@ -36,6 +36,26 @@ def test_a_copula_reproduces_the_declared_rank_correlations(method):
     pd.testing.assert_frame_equal(sample(method, DISTS, n, seed=5, copula=cop), t)        # seeded
 
 
+def test_a_student_copula_keeps_kendalls_tau_and_joins_the_extremes():
+    """Kendall's τ of an elliptical copula is (2/π) asin r whatever its kind: both give the
+    declared τ; the Student copula (ν = 3) puts the two inputs' top 2 % together far more often
+    than the Gaussian of the same τ (tail dependence), the Gaussian about as often as its law says."""
+    d = {"a": Uniform(0.0, 1.0), "b": Uniform(0.0, 1.0)}
+    n = 8192
+    got = {}
+    for kind in ("gaussian", "student"):
+        spec = {"kind": kind, "measure": "kendall", "pairs": [["a", "b", 0.5]], **({"dof": 3} if kind == "student" else {})}
+        t = sample("mc", d, n, seed=7, copula=copula_from_dict(spec, list(d)))
+        assert stats.kendalltau(t["a"], t["b"]).statistic == pytest.approx(0.5, abs=0.02), kind
+        got[kind] = int(((t["a"] > 0.98) & (t["b"] > 0.98)).sum())
+    # P(U > 0.98, V > 0.98) for the Gaussian copula of r = sin(π/4): about 0.0077
+    from scipy.stats import multivariate_normal, norm
+    r, q = np.sin(np.pi / 4), norm.ppf(0.98)
+    p_gauss = 1 - 2 * 0.98 + multivariate_normal(cov=[[1, r], [r, 1]]).cdf([q, q])
+    assert got["gaussian"] == pytest.approx(p_gauss * n, rel=0.35)
+    assert got["student"] > 1.4 * got["gaussian"], got
+
+
 def test_a_lhs_with_a_copula_is_still_a_latin_hypercube():
     cop = copula_from_dict({"pairs": [["c", "mu", 0.8]]}, list(DISTS))
     n = 64
@@ -61,6 +81,10 @@ def test_a_discrete_law_gives_its_values_with_their_weights():
     ({"pairs": [["c", "mu", 0.5], ["mu", "c", 0.4]]}, "given twice"),
     ({"pairs": [["c", "mu", 0.9], ["mu", "k", 0.9], ["c", "k", -0.9]]}, "not positive definite"),
     ({"kind": "clayton", "pairs": [["c", "mu", 0.5]]}, "kind = 'clayton'"),
+    ({"kind": "student", "dof": 4, "measure": "spearman", "pairs": [["c", "mu", 0.5]]}, "takes Kendall"),
+    ({"kind": "student", "pairs": [["c", "mu", 0.5]]}, "needs dof"),
+    ({"kind": "gaussian", "dof": 4, "pairs": [["c", "mu", 0.5]]}, "dof is for kind = 'student'"),
+    ({"measure": "pearson", "pairs": [["c", "mu", 0.5]]}, "measure = 'pearson'"),
     ({"pairs": "c,mu"}, "a list of"),
     ({"pairs": [["c", "mu", "0.5"]]}, "is invalid"),
     ({"pairs": [["c", "mu", 0.5]], "rho": 1}, "unknown keys"),
