@@ -38,8 +38,9 @@ def test_a_copula_reproduces_the_declared_rank_correlations(method):
 
 def test_a_student_copula_keeps_kendalls_tau_and_joins_the_extremes():
     """Kendall's τ of an elliptical copula is (2/π) asin r whatever its kind: both give the
-    declared τ; the Student copula (ν = 3) puts the two inputs' top 2 % together far more often
-    than the Gaussian of the same τ (tail dependence), the Gaussian about as often as its law says."""
+    declared τ; each puts the two inputs' top 2 % together as often as its law says (within 3
+    Poisson standard deviations), and the Student's (ν = 3) law 1.5 times as often as the
+    Gaussian's of the same τ: tail dependence."""
     d = {"a": Uniform(0.0, 1.0), "b": Uniform(0.0, 1.0)}
     n = 8192
     got = {}
@@ -48,12 +49,15 @@ def test_a_student_copula_keeps_kendalls_tau_and_joins_the_extremes():
         t = sample("mc", d, n, seed=7, copula=copula_from_dict(spec, list(d)))
         assert stats.kendalltau(t["a"], t["b"]).statistic == pytest.approx(0.5, abs=0.02), kind
         got[kind] = int(((t["a"] > 0.98) & (t["b"] > 0.98)).sum())
-    # P(U > 0.98, V > 0.98) for the Gaussian copula of r = sin(π/4): about 0.0077
-    from scipy.stats import multivariate_normal, norm
-    r, q = np.sin(np.pi / 4), norm.ppf(0.98)
-    p_gauss = 1 - 2 * 0.98 + multivariate_normal(cov=[[1, r], [r, 1]]).cdf([q, q])
-    assert got["gaussian"] == pytest.approx(p_gauss * n, rel=0.35)
-    assert got["student"] > 1.4 * got["gaussian"], got
+    # P(U > 0.98, V > 0.98) under each law (r = sin(π/4)); the counts are Poisson about n·P
+    from scipy.stats import multivariate_normal, multivariate_t, norm, t
+    r = np.sin(np.pi / 4)
+    qn, qt = norm.ppf(0.98), t.ppf(0.98, 3)
+    want = {"gaussian": n * (1 - 2 * 0.98 + multivariate_normal(cov=[[1, r], [r, 1]]).cdf([qn, qn])),
+            "student": n * (1 - 2 * 0.98 + multivariate_t(shape=[[1, r], [r, 1]], df=3).cdf([qt, qt]))}
+    assert want["student"] > 1.4 * want["gaussian"]          # the law's tail dependence (78.7 against 52.5)
+    for kind in got:
+        assert abs(got[kind] - want[kind]) < 3 * np.sqrt(want[kind]), (kind, got[kind], want[kind])
 
 
 def test_a_lhs_with_a_copula_is_still_a_latin_hypercube():
