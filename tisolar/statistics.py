@@ -139,6 +139,7 @@ def convergence_table(summary: pd.DataFrame, columns: Sequence[str], *,
     half width over |estimate|: the relative precision the first n members give).
     """
     from . import arguments as arg
+    from .units import unit
     arg.columns(summary, ["instance", "status"], "summary", numeric=False)
     arg.columns(summary, columns, "columns")
     level = arg.level(level)
@@ -152,5 +153,7 @@ def convergence_table(summary: pd.DataFrame, columns: Sequence[str], *,
             for s in names:
                 est, lo, hi = statistic(v[:n], s, level=level, threshold=(exceed or {}).get(c))
                 rel = (hi - lo) / 2 / abs(est) if est and np.isfinite(lo) and np.isfinite(hi) else math.nan
-                rows.append(dict(metric=c, statistic=s, n=n, estimate=est, estimate_low=lo, estimate_high=hi, half_width_rel=rel))
-    return pd.DataFrame(rows, columns=["metric", "statistic", "n", "estimate", "estimate_low", "estimate_high", "half_width_rel"])
+                rows.append(dict(metric=c, unit="-" if s == "p_exceed" else unit(c), statistic=s, n=n, estimate=est,
+                                 estimate_low=lo, estimate_high=hi, half_width_rel=rel))
+    return pd.DataFrame(rows, columns=["metric", "unit", "statistic", "n", "estimate", "estimate_low",
+                                       "estimate_high", "half_width_rel"])

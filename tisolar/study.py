@@ -12,7 +12,7 @@ from typing import Sequence
 
 import pandas as pd
 
-from .files import write_csv, write_parquet
+from .files import write_csv, write_parquet, write_text
 from .params import InstanceParams, ParamError, preset
 from .params.table import instances_from_table
 
@@ -193,4 +193,7 @@ class EnsembleResult:
         if len(self.shards):
             write_csv(self.shards, out / "shards.csv")
             files["shards"] = out / "shards.csv"
+        # the Parquet files carry it in their metadata; the CSVs beside them get it here
+        files["provenance"] = write_text(json.dumps(self.metadata, indent=1, sort_keys=True, default=str),
+                                         out / "provenance.json")
         return files

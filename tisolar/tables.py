@@ -71,6 +71,7 @@ def group_stats(summary: pd.DataFrame, by: Sequence[str], value: str,
     fixed grid, whose spread is ``min``–``max``); ``interval`` says which."""
     from . import arguments as arg
     from .statistics import mean_interval
+    from .units import unit
     by = [by] if isinstance(by, str) else list(by)
     arg.columns(summary, by + ["status"], "by", numeric=False)
     arg.columns(summary, value, "value")
@@ -89,6 +90,8 @@ def group_stats(summary: pd.DataFrame, by: Sequence[str], value: str,
     out["interval"] = CI_MEMBERS if random_members else SPREAD_MEMBERS
     for q in quantiles:
         out[f"q{int(round(q * 100)):02d}"] = g.quantile(q)
+    # what the statistics are of, so that a CSV read alone says it
+    out["value"], out["unit"] = value, unit(value)
     return out.reset_index()
 
 
@@ -131,6 +134,7 @@ def mc_statistics(summary: pd.DataFrame, columns: Sequence[str],
     one) and P(metric > threshold) with its Wilson interval (NaN for n = 0)."""
     from . import arguments as arg
     from .statistics import mean_interval, quantile_interval, statistic
+    from .units import unit
     arg.columns(summary, "status", "summary", numeric=False)
     arg.columns(summary, columns, "columns")
     arg.columns(summary, list(exceed or {}), "exceed")
@@ -143,7 +147,7 @@ def mc_statistics(summary: pd.DataFrame, columns: Sequence[str],
         v = ok[c].dropna().to_numpy(float)
         n = len(v)
         m, lo, hi = mean_interval(v, level)
-        row = dict(metric=c, count=n, mean=m, mean_low=lo, mean_high=hi,
+        row = dict(metric=c, unit=unit(c), count=n, mean=m, mean_low=lo, mean_high=hi,
                    mean_ci_half=(hi - lo) / 2 if n > 1 else np.nan, std=v.std(ddof=1) if n > 1 else np.nan)
         for q in quantiles:
             key = f"q{int(round(q * 100)):02d}"

@@ -39,6 +39,13 @@ def test_quick_sensitivity_study_end_to_end(tmp_path):
     assert (rep[:20] == -1).all() and list(rep[20:]) == [0, 1, 2, 3]
     moved = res.summary.loc[20:, "joint.friction_coefficient"].to_numpy() - res.summary.loc[:3, "joint.friction_coefficient"].to_numpy()
     assert np.all(np.abs(moved) > 0) and np.all(np.abs(moved) < 1e-9)
+    # a CSV read alone says what its numbers are, and where they came from
+    mc = pd.read_csv(out / "mc_statistics.csv").set_index("metric")
+    assert mc.loc["max_abs_contact_force", "unit"] == "N" and mc.loc["max_abs_body_theta", "unit"] == "rad"
+    assert set(pd.read_csv(out / "mc_convergence.csv")["unit"]) == {"N", "rad"}
+    import json
+    prov = json.loads((out / "provenance.json").read_text())
+    assert prov["fingerprint"] == load(out).metadata["fingerprint"] and "sensitivity" in prov["study_file"]
     # one naming rule for intervals in every table: X_low beside X_high
     import re
     for f in out.glob("*.csv"):
