@@ -15,3 +15,17 @@ backend.init("cpu", compile=os.environ.get("TISOLAR_COMPILE") or "fast")
 @pytest.fixture
 def rng():
     return np.random.default_rng(12345)
+
+
+@pytest.fixture
+def run_study(tmp_path):
+    """Write a study file from its text and run it through the command line, as a user does:
+    ``run_study(text, *options, name="s")`` → (exit code, output folder, study file)."""
+    from tisolar.cli import main
+
+    def run(text: str, *options: str, name: str = "s"):
+        study = tmp_path / f"{name}.toml"
+        study.write_text(text)
+        out = tmp_path / f"{name}_out"
+        return main(["ensemble", str(study), "--out", str(out), "--quiet", *options]), out, study
+    return run

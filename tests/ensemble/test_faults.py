@@ -388,14 +388,13 @@ def test_a_malformed_dask_address_is_refused_before_anything(address, tmp_path, 
 
 
 # -- failed instances: NaN, never 0.0; a study where all fail still ends in a result ---------------
-def test_instances_that_recorded_nothing_have_no_metrics(tmp_path, capsys):
-    study = tmp_path / "s.toml"
-    study.write_text("name = 'fail'\nbase = 'IJ-M'\nt_end = 0.2\nchunk_size = 4\n[overrides]\n"
-                     "'integrator.newton_tol' = 1e-15\n[grid]\npreload_angle = [2.0, 2.1]\n"
-                     "'integrator.newton_max_iter' = [1, 8]\n[maps.stability]\nx = 'preload_angle'\n"
-                     "y = 'integrator.newton_max_iter'\n[mc]\ncolumns = ['max_abs_body_theta']\n")
-    out = tmp_path / "part"
-    assert main(["ensemble", str(study), "--out", str(out), "--quiet"]) == 0
+def test_instances_that_recorded_nothing_have_no_metrics(run_study, capsys):
+    text = ("name = 'fail'\nbase = 'IJ-M'\nt_end = 0.2\nchunk_size = 4\n[overrides]\n"
+            "'integrator.newton_tol' = 1e-15\n[grid]\npreload_angle = [2.0, 2.1]\n"
+            "'integrator.newton_max_iter' = [1, 8]\n[maps.stability]\nx = 'preload_angle'\n"
+            "y = 'integrator.newton_max_iter'\n[mc]\ncolumns = ['max_abs_body_theta']\n")
+    rc, out, _ = run_study(text, name="part")
+    assert rc == 0
     s = load(out).summary
     failed = s["status"] == "failed"
     assert failed.sum() == 2 and (s.loc[failed, "fail_time"] < 0.05).all()
@@ -408,9 +407,8 @@ def test_instances_that_recorded_nothing_have_no_metrics(tmp_path, capsys):
     assert int(mc["count"].iloc[0]) == 2
     capsys.readouterr()
     # every instance fails: the summary is the result, the reductions are a warning line
-    study.write_text(study.read_text().replace("[1, 8]", "[1]"))
-    out = tmp_path / "all"
-    assert main(["ensemble", str(study), "--out", str(out), "--quiet"]) == 1
+    rc, out, _ = run_study(text.replace("[1, 8]", "[1]"), name="all")
+    assert rc == 1
     err = capsys.readouterr().err
     assert "Traceback" not in err and "warning: no instance of the study finished (2 failed: newton_diverged 2)" in err
     assert load(out).summary["max_abs_body_theta"].isna().all()

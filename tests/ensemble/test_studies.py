@@ -90,15 +90,13 @@ def test_run_folder_loads_back_with_units_and_provenance(tmp_path):
         load(tmp_path)
 
 
-def test_a_sample_crossed_with_a_grid_is_reduced_per_cell(tmp_path):
+def test_a_sample_crossed_with_a_grid_is_reduced_per_cell(run_study):
     """[mc] on a grid × sample study: one row per cell (its 6 members), never the pooled 12."""
-    study = tmp_path / "s.toml"
-    study.write_text("name = 'cells'\nbase = 'IJ-M'\nt_end = 0.2\nchunk_size = 12\n"
-                     "[grid]\npreload_angle = [2.0, 2.3]\n"
-                     "[sample]\nmethod = 'lhs'\nn = 6\n[sample.dists.'spring.stiffness']\ndist = 'uniform'\n"
-                     "lo = 0.5\nhi = 1.5\n[mc]\ncolumns = ['max_abs_body_theta']\n")
-    out = tmp_path / "out"
-    assert main(["ensemble", str(study), "--out", str(out), "--quiet"]) == 0
+    rc, out, _ = run_study("name = 'cells'\nbase = 'IJ-M'\nt_end = 0.2\nchunk_size = 12\n"
+                           "[grid]\npreload_angle = [2.0, 2.3]\n"
+                           "[sample]\nmethod = 'lhs'\nn = 6\n[sample.dists.'spring.stiffness']\ndist = 'uniform'\n"
+                           "lo = 0.5\nhi = 1.5\n[mc]\ncolumns = ['max_abs_body_theta']\n")
+    assert rc == 0
     st = pd.read_csv(out / "mc_statistics.csv")
     assert list(st["preload_angle"]) == [2.0, 2.3] and list(st["count"]) == [6, 6]
     s = load(out).summary

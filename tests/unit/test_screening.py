@@ -52,18 +52,15 @@ def test_a_failed_run_drops_its_trajectory_and_bad_arguments_are_named():
         morris_design(D, trajectories=1, seed=0)
 
 
-def test_a_study_file_screening_end_to_end(tmp_path):
+def test_a_study_file_screening_end_to_end(run_study):
     from tisolar import load
-    from tisolar.cli import main
-    study = tmp_path / "s.toml"
-    study.write_text("name = 'screen'\nbase = 'IJ-M'\nt_end = 0.2\nchunk_size = 32\n"
-                     "[sensitivity]\nmethod = 'morris'\nn = 6\nnoise_replicates = 0\n"
-                     "outputs = ['max_abs_body_theta']\n"
-                     "[sensitivity.dists.preload_angle]\ndist = 'uniform'\nlo = 2.0\nhi = 2.4\n"
-                     "[sensitivity.dists.'spring.stiffness']\ndist = 'uniform'\nlo = 0.5\nhi = 1.5\n"
-                     "[sensitivity.dists.'body.mass']\ndist = 'normal'\nmean = 1000.0\nstd = 1.0\n")
-    out = tmp_path / "out"
-    assert main(["ensemble", str(study), "--out", str(out), "--quiet"]) == 0
+    rc, out, _ = run_study("name = 'screen'\nbase = 'IJ-M'\nt_end = 0.2\nchunk_size = 32\n"
+                           "[sensitivity]\nmethod = 'morris'\nn = 6\nnoise_replicates = 0\n"
+                           "outputs = ['max_abs_body_theta']\n"
+                           "[sensitivity.dists.preload_angle]\ndist = 'uniform'\nlo = 2.0\nhi = 2.4\n"
+                           "[sensitivity.dists.'spring.stiffness']\ndist = 'uniform'\nlo = 0.5\nhi = 1.5\n"
+                           "[sensitivity.dists.'body.mass']\ndist = 'normal'\nmean = 1000.0\nstd = 1.0\n")
+    assert rc == 0
     tab = pd.read_csv(out / "morris_indices.csv").set_index("input")
     assert len(load(out).summary) == 6 * 4 and (tab["trajectories"] == 6).all()
     # the preload moves the attitude far more than a 0.1 % body mass tolerance

@@ -78,18 +78,15 @@ def test_bad_arguments_are_named():
         chaos_indices(t, list(DISTS), "nope", DISTS)
 
 
-def test_a_study_file_surrogate_end_to_end(tmp_path):
+def test_a_study_file_surrogate_end_to_end(run_study):
     from tisolar import load
-    from tisolar.cli import main
-    study = tmp_path / "s.toml"
-    study.write_text("name = 'chaos'\nbase = 'IJ-M'\nt_end = 0.2\nchunk_size = 32\nseed = 4\n"
-                     "[sample]\nmethod = 'lhs'\nn = 32\nnoise_replicates = 0\n"
-                     "[sample.dists.preload_angle]\ndist = 'uniform'\nlo = 2.0\nhi = 2.4\n"
-                     "[sample.dists.'spring.stiffness']\ndist = 'uniform'\nlo = 0.5\nhi = 1.5\n"
-                     "[mc]\ncolumns = ['max_abs_body_theta']\n"
-                     "[surrogate]\ndegrees = [1, 2, 3]\nn_boot = 10\nfolds = 4\n")
-    out = tmp_path / "out"
-    assert main(["ensemble", str(study), "--out", str(out), "--quiet"]) == 0
+    rc, out, _ = run_study("name = 'chaos'\nbase = 'IJ-M'\nt_end = 0.2\nchunk_size = 32\nseed = 4\n"
+                           "[sample]\nmethod = 'lhs'\nn = 32\nnoise_replicates = 0\n"
+                           "[sample.dists.preload_angle]\ndist = 'uniform'\nlo = 2.0\nhi = 2.4\n"
+                           "[sample.dists.'spring.stiffness']\ndist = 'uniform'\nlo = 0.5\nhi = 1.5\n"
+                           "[mc]\ncolumns = ['max_abs_body_theta']\n"
+                           "[surrogate]\ndegrees = [1, 2, 3]\nn_boot = 10\nfolds = 4\n")
+    assert rc == 0
     ix = pd.read_csv(out / "chaos_indices.csv")
     assert set(ix["input"]) == {"preload_angle", "spring.stiffness"} and (ix["Q2"] > 0.9).all()
     assert (out / "chaos_max_abs_body_theta.png").is_file() and (out / "chaos_pairs.csv").is_file()
