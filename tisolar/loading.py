@@ -36,7 +36,8 @@ def load(path):
                    lambda name: read_parquet_metadata(manifest.checked_path(name)), list(manifest.files))
 
 
-_MAIN_TABLES = {"summary.parquet", "timeseries.parquet", "wear_profiles.parquet", "shards.csv", "parameters.parquet"}
+_MAIN_TABLES = {"summary.parquet", "timeseries.parquet", "wear_profiles.parquet", "shards.csv", "parameters.parquet",
+                "timeseries_bands.parquet"}
 
 
 def _result(job: str, read, has, meta_of, names=()):
@@ -64,7 +65,8 @@ def _result(job: str, read, has, meta_of, names=()):
                 reductions[Path(name).stem] = read(name)
         return EnsembleResult(summary=summary, timeseries=table("timeseries.parquet", ["instance", "t", "variable", "value"]),
                               wear_profiles=wear, metadata=meta, wall_time=float(meta.get("wall_time", 0.0)),
-                              shards=table("shards.csv", []), reductions=reductions)
+                              shards=table("shards.csv", []), reductions=reductions,
+                              bands=table("timeseries_bands.parquet", []))
     from .results import SimulationResult
     return SimulationResult(summary=summary, timeseries=table("timeseries.parquet", ["instance", "t"]),
                             wear_profiles=wear, wall_time=float(meta.get("wall_time", 0.0)),

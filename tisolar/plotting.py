@@ -307,3 +307,25 @@ def plot_morris(table, path, *, output_label: str) -> Path:
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     return save(fig, path)
+
+
+def plot_bands(bands, path) -> Path:
+    """The members' band of each channel against time: mean, the 5–95 % quantile band and the
+    min–max envelope, with the member count (fewer where members failed)."""
+    from .units import axis_label
+    channels = list(dict.fromkeys(bands["channel"]))
+    fig, axes = figure(1, len(channels), size=(4.6, 3.4))
+    for ax, c in zip(axes[0], channels):
+        b = bands[bands["channel"] == c].sort_values("t")
+        ax.fill_between(b["t"], b["min"], b["max"], color="0.85", lw=0, label="min–max")
+        ax.fill_between(b["t"], b["q05"], b["q95"], color="tab:blue", alpha=0.35, lw=0, label="5–95 %")
+        ax.plot(b["t"], b["mean"], color="tab:blue", lw=1.0, label="mean")
+        ax.plot(b["t"], b["q50"], color="k", lw=0.7, ls="--", label="median")
+        ax.set_xlabel("t [s]")
+        ax.set_ylabel(axis_label(c))
+        n = b["n"].to_numpy()
+        ax.set_title(f"{int(n.max())} members" + (f" ({int(n.min())} at the end)" if n.min() < n.max() else ""),
+                     fontsize=8)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7)
+    return save(fig, path)

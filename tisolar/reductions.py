@@ -43,6 +43,14 @@ def write_study_reductions(spec, res, out: Path, target=None) -> list[Path]:
 
 
 def _reductions(spec, res, out: Path) -> list[Path]:
+    files = []
+    if len(getattr(res, "bands", [])):
+        from .plotting import plot_bands
+        files.append(plot_bands(res.bands, out / "timeseries_bands.png"))
+    return files + _maps_and_statistics(spec, res, out)
+
+
+def _maps_and_statistics(spec, res, out: Path) -> list[Path]:
     from .plotting import plot_distributions, plot_heatmap, plot_scatter_bands
     from .tables import group_stats, mc_statistics, stability_map, wear_map
     from .units import axis_label

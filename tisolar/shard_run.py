@@ -30,6 +30,7 @@ class Shard:
     sim_wall_s: float = 0.0      # integration only (SimulationResult.wall_time)
     worker: str = "local"
     from_checkpoint: bool = False
+    bands: pd.DataFrame | None = None     # tisolar.bands.shard_bands of the study's band channels
 
 
 def run_shard(study: EnsembleStudy, params: list[InstanceParams], index: int, first: int, arch: str,
@@ -71,8 +72,13 @@ def run_shard(study: EnsembleStudy, params: list[InstanceParams], index: int, fi
     wear = res.wear_profiles.copy()
     if len(wear):
         wear["instance"] += first
+    bands = None
+    if study.bands:
+        from .bands import shard_bands
+        every = max(1, int(round((study.timeseries_dt or study.output_dt) / study.output_dt)))
+        bands = shard_bands(res.timeseries, study.bands, every, study.output_dt)
     return Shard(index, first, len(params), summ, long, wear, wall_s=time.perf_counter() - t0,
-                 sim_wall_s=res.wall_time, worker=worker)
+                 sim_wall_s=res.wall_time, worker=worker, bands=bands)
 
 
 def _user_metrics(study: EnsembleStudy, summ: pd.DataFrame, ts: pd.DataFrame) -> pd.DataFrame:

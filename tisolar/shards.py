@@ -33,7 +33,8 @@ def _chunk_paths(out: Path, k: int) -> dict[str, Path]:
     base = out / "chunks" / f"chunk_{k:05d}"
     return {"summary": base.with_name(base.name + "_summary.parquet"),
             "timeseries": base.with_name(base.name + "_timeseries.parquet"),
-            "wear": base.with_name(base.name + "_wear.parquet")}
+            "wear": base.with_name(base.name + "_wear.parquet"),
+            "bands": base.with_name(base.name + "_bands.parquet")}
 
 
 @dataclass
@@ -113,7 +114,7 @@ class StudyPlan:
                                   "running it again\n")
             return None
         return Shard(k, self.starts[k], len(tables["summary"]), tables["summary"], tables["timeseries"],
-                     tables["wear"], worker="checkpoint", from_checkpoint=True)
+                     tables["wear"], worker="checkpoint", from_checkpoint=True, bands=tables["bands"])
 
     def write_checkpoint(self, shard: Shard) -> None:
         if self.out is None or shard.from_checkpoint:
@@ -125,7 +126,8 @@ class StudyPlan:
                       timeseries=shard.timeseries if shard.timeseries is not None else pd.DataFrame(
                           columns=["instance", "t", "variable", "value"]),
                       wear=shard.wear if shard.wear is not None else pd.DataFrame(
-                          columns=["instance", "angle_deg", "wear_depth"]))
+                          columns=["instance", "angle_deg", "wear_depth"]),
+                      bands=shard.bands if shard.bands is not None else pd.DataFrame(columns=["channel", "frame"]))
         for kind, frame in tables.items():
             write_parquet(frame, paths[kind], cmeta)
         # last: the record, with what each file must be, marks the chunk complete
@@ -324,8 +326,12 @@ def merge_shards(plan: StudyPlan, shards: Sequence[Shard], wall_time: float) -> 
     wp = pd.concat(wears, ignore_index=True) if wears else pd.DataFrame(
         columns=["instance", "angle_deg", "wear_depth"])
     meta["wall_time"] = wall_time
+    bands = pd.DataFrame()
+    if study.bands:
+        from .bands import merge_bands
+        bands = merge_bands([s.bands for s in shards])
     res = EnsembleResult(summary=summary, timeseries=ts, wear_profiles=wp, metadata=meta,
-                         wall_time=wall_time, shards=shard_timing_table(shards))
+                         wall_time=wall_time, shards=shard_timing_table(shards), bands=bands)
     if plan.out is not None:
         plan.manifest.merging()
         with plan.manifest.recording():

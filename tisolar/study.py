@@ -95,6 +95,9 @@ class EnsembleStudy:
     arch: str = "cpu"
     metrics: dict = field(default_factory=dict)
     """``{column: Metric}``: the user's own per-instance metrics, added to the summary."""
+    bands: Sequence[str] | None = None
+    """Channels whose time-wise band over the members (mean, std, min, max, quantiles at every
+    kept time) is accumulated shard by shard (:mod:`tisolar.bands`), no series kept."""
 
     def base_params(self) -> InstanceParams:
         base = preset(self.base) if isinstance(self.base, str) else self.base
@@ -157,6 +160,7 @@ class EnsembleStudy:
         blob = json.dumps(dict(params=table.hexdigest(), base=str(self.base),
                                t_end=self.t_end, overrides=self.overrides, output_dt=self.output_dt,
                                ts=list(self.timeseries_columns or []), ts_dt=self.timeseries_dt,
+                               **({"bands": list(self.bands)} if self.bands else {}),
                                settle=[self.settle_time, self.attitude_threshold, self.settle_by],
                                chunk_size=self.chunk_size, version=__version__,
                                **({"metrics": {k: (m if isinstance(m, Metric) else Metric(m)).identity()
@@ -176,6 +180,8 @@ class EnsembleResult:
     metadata: dict
     wall_time: float = 0.0
     shards: pd.DataFrame = field(default_factory=pd.DataFrame)
+    bands: pd.DataFrame = field(default_factory=pd.DataFrame)
+    """The time-wise bands of the study's ``bands`` channels (:func:`tisolar.bands.merge_bands`)."""
     files: dict = field(default_factory=dict)
     """What :meth:`save` wrote (name → path), when the study had an ``out_dir``."""
     reductions: dict = field(default_factory=dict)
@@ -190,6 +196,8 @@ class EnsembleResult:
         if len(self.wear_profiles):
             files["wear_profiles"] = write_parquet(self.wear_profiles, out / "wear_profiles.parquet",
                                                    self.metadata)
+        if len(self.bands):
+            files["bands"] = write_parquet(self.bands, out / "timeseries_bands.parquet", self.metadata)
         if len(self.shards):
             write_csv(self.shards, out / "shards.csv")
             files["shards"] = out / "shards.csv"

@@ -101,6 +101,12 @@ def check_study_settings(study: EnsembleStudy) -> None:
     taken = set(study.metrics) & set(_builtin_columns(study))
     if taken:
         raise StudyError(f"metrics {sorted(taken)}: the summary has columns of these names already; choose others")
+    if study.bands:
+        from .dims import SERIES_NAMES
+        listed = isinstance(study.bands, (list, tuple)) and all(isinstance(c, str) for c in study.bands)
+        bad = [c for c in study.bands if c not in SERIES_NAMES] if listed else []
+        if bad or not listed:
+            raise StudyError(f"outputs.bands: unknown channels {bad or study.bands!r}; known: {', '.join(SERIES_NAMES)}")
     if study.timeseries_columns:
         from .dims import SERIES_NAMES
         bad = [c for c in study.timeseries_columns if c not in SERIES_NAMES]

@@ -46,7 +46,7 @@ _TOP = {"name", "arch", "base", "t_end", "output_dt", "chunk_size", "seed", "set
         "maps", "mc", "life", "quick", "surrogate"}
 _TABLES = {"sample": {"method", "n", "dists", "noise_replicates", "copula"},
            "sensitivity": {"method", "n", "dists", "outputs", "noise_replicates", "levels"},
-           "outputs": {"timeseries", "timeseries_dt", "metrics"},
+           "outputs": {"timeseries", "timeseries_dt", "metrics", "bands"},
            "maps": {"wear", "stability"}, "mc": {"columns", "exceed", "target"},
            "surrogate": SURROGATE_KEYS,
            "life": {"cycles", "max_update_fraction", "max_updates", "smoothing_deg", "conformity_margin", "x", "y"}}
@@ -348,7 +348,7 @@ def load_study(path, *, quick: bool = False, limits=None, overrides=None, n: int
             params=table, base=base, t_end=float(t_end), overrides=ov, output_dt=float(output_dt),
             timeseries_columns=ts_cols, timeseries_dt=ts_dt, chunk_size=chunk_size,
             settle_time=float(settle_time), attitude_threshold=float(threshold), settle_by=settle_by,
-            seed=seed, name=name, source=text, arch=arch, metrics=metrics)
+            seed=seed, name=name, source=text, arch=arch, metrics=metrics, bands=outputs.get("bands"))
         check_study_settings(study)
         study.validate()        # every row (ParamError names row and column), kept for plan_study
     except ValueError as e:

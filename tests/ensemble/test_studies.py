@@ -224,3 +224,34 @@ def test_the_study_object_gives_the_study_files_tables(tmp_path):
     from tisolar.arguments import ArgumentError
     with pytest.raises(ArgumentError, match="not a Morris design"):
         back.morris("max_abs_contact_force")
+
+
+def test_time_wise_bands_are_accumulated_shard_by_shard(run_study):
+    """[outputs] bands: mean and std over the members at every kept time equal those of all the
+    members' series (kept here only to check), the quantiles within 2 % in rank, whatever the
+    chunking; the band plot is drawn and loads back with the result."""
+    text = ("name = 'bands'\nbase = 'IJ-M'\nt_end = 0.4\nchunk_size = 3\n[grid]\n"
+            "preload_angle = [2.0, 2.05, 2.1, 2.15, 2.2, 2.25, 2.3, 2.35]\n"
+            "[outputs]\nbands = ['body_theta', 'tip_y_rel']\ntimeseries = ['body_theta', 'tip_y_rel']\n"
+            "timeseries_dt = 0.1\n")
+    rc, out, _ = run_study(text)
+    assert rc == 0 and (out / "timeseries_bands.png").is_file()
+    res = load(out)
+    b, ts = res.bands, res.timeseries
+    assert set(b["channel"]) == {"body_theta", "tip_y_rel"} and (b["n"] == 8).all()
+    for c in ("body_theta", "tip_y_rel"):
+        kept = ts[ts["variable"] == c]
+        k = kept.groupby("instance").cumcount()
+        exact = kept.assign(k=k).groupby("k")["value"]
+        bc = b[b["channel"] == c].reset_index(drop=True)
+        np.testing.assert_allclose(bc["mean"], exact.mean().to_numpy(), rtol=1e-12, atol=1e-15)
+        np.testing.assert_allclose(bc["std"], exact.std().to_numpy(), rtol=1e-9, atol=1e-15)
+        np.testing.assert_array_equal(bc["max"], exact.max().to_numpy())
+        for q in (0.05, 0.5, 0.95):
+            col = f"q{round(q * 100):02d}"
+            for (_, v), est in zip(exact, bc[col]):
+                lo, hi = np.quantile(v, max(q - 0.02 - 1 / len(v), 0)), np.quantile(v, min(q + 0.02 + 1 / len(v), 1))
+                assert lo - 1e-15 <= est <= hi + 1e-15, (c, col)
+    # the same members in one shard: the same moments
+    rc, out1, _ = run_study(text.replace("chunk_size = 3", "chunk_size = 8"), name="one")
+    np.testing.assert_allclose(load(out1).bands["mean"], b["mean"], rtol=1e-12, atol=1e-15)
