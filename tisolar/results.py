@@ -71,6 +71,11 @@ class SimulationResult:
         return write_result(out, "run", write, dict(summary=self.summary, timeseries=self.timeseries,
                                                     wear_profiles=self.wear_profiles))
 
+    def series(self):
+        """The time series as an ``xarray.Dataset`` over instance × frame (:mod:`tisolar.series`)."""
+        from .series import as_dataset
+        return as_dataset(self.timeseries)
+
     @property
     def all_finished(self) -> bool:
         return bool(np.all(self.summary["status"] == "finished"))

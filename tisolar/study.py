@@ -188,6 +188,11 @@ class EnsembleResult:
     """The study's reduction tables by name (``mc_statistics``, ``wear_map``, ``sobol_indices``,
     ``chaos_indices`` …), as :func:`tisolar.load` reads them back from the folder."""
 
+    def series(self):
+        """The kept series as an ``xarray.Dataset`` over instance × frame (:mod:`tisolar.series`)."""
+        from .series import as_dataset
+        return as_dataset(self.timeseries)
+
     def save(self, out_dir) -> dict[str, Path]:
         out = Path(out_dir)
         files = {"summary": write_parquet(self.summary, out / "summary.parquet", self.metadata)}
