@@ -186,8 +186,9 @@ def plot_scatter_bands(summary, x: str, value: str, path, *, label: str, band: s
 
 
 def plot_distributions(summary, columns, path, *, thresholds: dict | None = None) -> Path:
-    """Histogram and empirical CDF of each Monte Carlo metric, with its exceedance threshold
-    (if any) drawn."""
+    """Histogram and empirical CDF of each Monte Carlo metric, the CDF with its 95 % confidence
+    band (Dvoretzky–Kiefer–Wolfowitz: ε = √(ln(2/0.05)/(2n)), distribution-free, for the whole
+    curve at once), and its exceedance threshold (if any) drawn."""
     from .units import axis_label
     ok = summary[summary["status"] == "finished"]
     fig, axes = figure(2, len(columns), size=(4.0, 3.0))
@@ -196,7 +197,12 @@ def plot_distributions(summary, columns, path, *, thresholds: dict | None = None
         axes[0, j].hist(v, bins=min(40, max(5, len(v) // 5)))
         axes[0, j].set_xlabel(axis_label(c))
         axes[0, j].set_ylabel("members [-]")
-        axes[1, j].plot(v, np.arange(1, len(v) + 1) / max(len(v), 1))
+        ecdf = np.arange(1, len(v) + 1) / max(len(v), 1)
+        eps = np.sqrt(np.log(2 / 0.05) / (2 * max(len(v), 1)))
+        axes[1, j].fill_between(v, np.clip(ecdf - eps, 0, 1), np.clip(ecdf + eps, 0, 1), step="post",
+                                color="tab:blue", alpha=0.2, lw=0, label=f"95 % band (DKW, n = {len(v)})")
+        axes[1, j].step(v, ecdf, where="post", label="ECDF")
+        axes[1, j].legend(fontsize=7)
         axes[1, j].set_xlabel(axis_label(c))
         axes[1, j].set_ylabel("ECDF [-]")
         axes[1, j].set_ylim(0.0, 1.0)

@@ -57,3 +57,14 @@ def test_the_convergence_plot_shows_the_exceedance_probability(captured, tmp_pat
     plotting.plot_convergence(tab, tmp_path / "c.png")
     axes = captured[0].axes
     assert len(axes) == 2 and "P(" in axes[1].get_ylabel() and len(axes[1].lines) == 1
+
+
+def test_the_ecdf_carries_its_confidence_band(captured, tmp_path):
+    rng = np.random.default_rng(1)
+    s = pd.DataFrame({"instance": range(50), "status": "finished", "w": rng.normal(size=50)})
+    plotting.plot_distributions(s, ["w"], tmp_path / "d.png")
+    ax = captured[0].axes[1]
+    band = ax.collections[0].get_paths()[0].vertices[:, 1]
+    eps = np.sqrt(np.log(40) / 100)                           # DKW at n = 50
+    assert band.max() <= 1.0 and (band.max() - band.min()) > 0.9
+    assert "n = 50" in ax.get_legend_handles_labels()[1][0] and eps == pytest.approx(0.192, abs=1e-3)
