@@ -62,7 +62,8 @@ def run_ensemble(study: EnsembleStudy, *, arch: str | None = None, out_dir=None,
     if scheduler == "local" and (client is not None or address is not None or dask_options):
         raise ValueError("client/address/dask options need scheduler='dask'")
     if stop is not None and scheduler != "local":
-        raise ValueError("a stopping rule runs the shards one after another: it needs scheduler='local'")
+        raise StudyError("a stopping rule ([mc] target) runs the shards one after another: it needs the local "
+                         "scheduler (not Dask)")
     owned_client = None
     if scheduler == "dask" and address is not None:
         if client is not None:
