@@ -247,3 +247,19 @@ def test_simulate_refuses_what_it_cannot_run():
     from tisolar.limits import LimitError
     with pytest.raises(LimitError, match="GiB of memory"):
         simulate(preset("III"), t_end=1e9)
+
+
+def test_a_parameter_the_model_ignores_is_one_warning_line(tmp_path, capsys, monkeypatch):
+    import tisolar.ensemble
+
+    def stop(*a, **k):
+        raise SystemExit(7)              # the warning comes before the run; nothing need run
+    monkeypatch.setattr(tisolar.ensemble, "run_ensemble", stop)
+    f = tmp_path / "s.toml"
+    f.write_text("base = 'IJ-M'\n[overrides]\n'joint.friction_coefficient' = 0.3\n[grid]\npreload_angle = [2.0]\n")
+    with pytest.raises(SystemExit):
+        main(["ensemble", str(f), "--out", str(tmp_path / "out")])
+    err = capsys.readouterr().err
+    lines = [ln for ln in err.splitlines() if "friction_coefficient" in ln]
+    assert lines == ["warning: overrides['joint.friction_coefficient'] sets joint.friction_coefficient, which has "
+                     "no effect here: the joint is 'ideal'; only a clearance joint (joint.kind = 'clearance') reads it"]
