@@ -2,6 +2,7 @@
 uninterrupted run, a run leaves the Model as it was loaded, and every way an instance stops
 is reported with its own reason (each provoked here)."""
 import numpy as np
+import pytest
 
 from tisolar import preset
 from tisolar.engine import get_engine
@@ -160,3 +161,30 @@ def test_series_on_the_grid_and_envelopes_that_lose_no_peak():
     assert fine.instance(1)["peak_latch_torque"].max() == s.loc[1, "max_abs_latch_torque"]
     assert fine.instance(0)["contact_force"].max() < s.loc[0, "max_abs_contact_force"]   # what sampling misses
     assert fine.instance(1)["peak_contact_force"].isna().all()          # no clearance joint, no channel
+
+
+def test_a_failed_instances_frame_is_of_its_state_not_of_its_last_attempt():
+    """The frame of a failed instance is computed afresh from its last accepted state: its
+    thermal curvature too, not the Workspace's loads of the step it last attempted (which the
+    recorder used to read as they were)."""
+    from tisolar.dims import OUTPUT_NAMES
+    p = preset("III", {"thermal.load": "prescribed", "thermal.sunrise_time": 0.0, "thermal.time_constant": 1.0})
+    eng = get_engine([p])
+    ig, st, ws = eng.integrator, eng.state, eng.workspace
+    ig.initialize()
+    ig.advance(0.5)
+    t = st.t.to_numpy()[0]
+    k = OUTPUT_NAMES.index("thermal_curvature")
+    good = ig.record()[0]
+    # a step attempted from here to some later time left its loads in the scratch space
+    loads = ws.elem_load.to_numpy()
+    loads[0] *= 3.0
+    ws.elem_load.from_numpy(loads)
+    status = st.status.to_numpy()
+    status[0] = Status.FAILED
+    st.status.from_numpy(status)
+    frame = ig.record()[0]
+    assert frame[k] == good[k] and frame[OUTPUT_NAMES.index("t")] == t
+    # and it is the prescribed history's closed form at the state's time, κ_ss (1 − e^{−t/τ})
+    kappa_ss = eng.model.par.to_numpy()["kappa_ss"][0]
+    assert frame[k] == pytest.approx(kappa_ss * (1 - np.exp(-t / 1.0)), rel=1e-12)

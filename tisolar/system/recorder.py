@@ -210,6 +210,9 @@ class Recorder(Part):
         for j in range(n_active * spread):     # outputs cost µs each: every thread
             if j % spread == 0:
                 i = j // spread
+                if self.state.status[i] == Status.FAILED:
+                    # the Workspace holds the loads of the step it last attempted, not of its state
+                    self.thermal.element_loads(i, self.state.t[i])
                 o = self.outputs(i, self.state.t[i])
                 for k in ti.static(range(_N_OUT)):
                     out[i, k] = o[k]
