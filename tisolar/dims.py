@@ -120,7 +120,3 @@ class Dims:
         """Index of node k's first coordinate in q (host side; kernels use
         :func:`tisolar.kernels.layout.node_base`)."""
         return BODY_COORDS + NODE_COORDS * k
-
-    @staticmethod
-    def node_slice(k: int) -> slice:
-        return slice(Dims.node_base(k), Dims.node_base(k + 1))

@@ -8,7 +8,7 @@ from .kernels.ancf import element_mass_pattern
 from .kernel_params import kernel_row, member_types
 from .params.instance import InstanceParams
 
-__all__ = ["Model", "build_model", "check_batch", "KERNEL_PARAMS"]
+__all__ = ["Model", "check_batch", "KERNEL_PARAMS"]
 
 
 KERNEL_PARAMS = tuple(member_types())
@@ -128,11 +128,3 @@ def batch_dims(params: list[InstanceParams], capacity: int) -> Dims:
     return Dims(instance_count=capacity, elem_count=p.panel.elem_count,
                 thermal_face_elements=p.thermal.face_elements,
                 thermal_core_elements=p.thermal.core_elements, wear_bin_count=p.wear.bin_count)
-
-
-def build_model(params: list[InstanceParams], *, capacity: int | None = None) -> Model:
-    """Allocate a Model sized for ``params`` (or ``capacity``) and load them."""
-    check_batch(params)
-    m = Model(batch_dims(params, capacity or len(params)))
-    m.load(params)
-    return m
