@@ -46,10 +46,13 @@ def way_on(args, argv) -> str:
     command = getattr(args, "command", None)
     if out is None or command not in ("ensemble", "life"):
         return "nothing was kept of the file being written; run the command again"
-    folder = Path(out) / ("chunks" if command == "ensemble" else "life")
-    pattern = "chunk_*.json" if command == "ensemble" else "update_*.json"
-    done = len(list(folder.glob(pattern))) if folder.is_dir() else 0
-    unit = "shard(s)" if command == "ensemble" else "life update(s)"
+    if command == "ensemble":
+        from .shards import checkpoint_count
+        folder, done, unit = Path(out) / "chunks", checkpoint_count(Path(out)), "shard(s)"
+    else:
+        from .life_checkpoints import checkpoint_count
+        folder = Path(out) / "life"
+        done, unit = checkpoint_count(folder), "life update(s)"
     import shlex
     again = shlex.join(argv) if argv else f"{command} … --out {out}"
     if "--resume" not in again.split():

@@ -302,7 +302,7 @@ def run_life(study, settings: LifeSettings, *, arch: str | None = None, out_dir=
         holder = OutDir(out, "life", identity=fp, force=force).acquire(name=study.name, mark=False)
     try:
         if holder is not None:
-            from .manifest import Manifest, ResultError
+            from .manifest import Manifest
             ckpt = out / "life"
             if ckpt.is_dir() and any(ckpt.glob("update_*")):
                 if not resume:
@@ -313,11 +313,7 @@ def run_life(study, settings: LifeSettings, *, arch: str | None = None, out_dir=
                     stream.write(f"[tisolar life] resuming after {int(state['updates'].max())} updates\n")
             holder.write_marker(study.name)
             ckpt.mkdir(exist_ok=True)
-            try:
-                old = Manifest.read(out)
-            except ResultError:
-                old = None
-            Manifest(out, "life", fp).begin(old)
+            Manifest(out, "life", fp).begin(Manifest.read_replaceable(out))
         run_cycle = cycle or _cycle_runner(study, instances, arch or study.arch, progress, stream)
 
         def on_update(st):

@@ -12,7 +12,13 @@ import pandas as pd
 from .files import write_atomic, write_parquet
 from .study import LifeError
 
-__all__ = ["write_checkpoint", "read_checkpoint"]
+__all__ = ["write_checkpoint", "read_checkpoint", "checkpoint_count"]
+
+
+def checkpoint_count(folder: Path) -> int:
+    """How many updates of the life folder's ``life/`` have a checkpoint record (the message after a fault)."""
+    folder = Path(folder)
+    return sum(1 for _ in folder.glob("update_*.json")) if folder.is_dir() else 0
 
 
 def write_checkpoint(folder: Path, state: dict, fp: str, bins: int) -> None:

@@ -26,7 +26,7 @@ import os
 import re
 from pathlib import Path
 
-__all__ = ["MANIFEST_NAME", "ResultError", "Manifest", "file_record", "check_file", "check_frame",
+__all__ = ["MANIFEST_NAME", "ResultError", "Manifest", "file_record", "check_file", "check_frame", "read_checked_table",
            "write_record", "read_record", "remove_temporaries", "frame_record"]
 
 MANIFEST_NAME = "manifest.json"
@@ -100,6 +100,22 @@ def check_frame(frame, rec: dict) -> str | None:
     return None
 
 
+def read_checked_table(path, rec: dict):
+    """A table read back after checking it against its record: ``(frame, None)``, or
+    ``(None, why)`` when its bytes, its readability or its rows and ids are not the record's."""
+    import pandas as pd
+    path = Path(path)
+    why = check_file(path, rec)
+    if why is not None:
+        return None, f"{path.name}: {why}"
+    try:
+        frame = pd.read_parquet(path) if path.suffix == ".parquet" else pd.read_csv(path)
+    except Exception as e:      # noqa: BLE001 - any unreadable file is refused or re-run, whatever pyarrow raises
+        return None, f"{path.name} is unreadable ({type(e).__name__})"
+    why = check_frame(frame, rec)
+    return (None, f"{path.name}: {why}") if why is not None else (frame, None)
+
+
 def write_record(data: dict, path) -> Path:
     from .files import write_text
     return write_text(json.dumps(data, indent=1, sort_keys=True, default=str), path)
@@ -154,6 +170,15 @@ class Manifest:
 
     # -- reading -------------------------------------------------------------------------------
     @classmethod
+    def read_replaceable(cls, folder) -> "Manifest | None":
+        """The folder's manifest for a job that writes a new result over it: None when it has
+        none, or when it is unreadable (the new result's manifest replaces it)."""
+        try:
+            return cls.read(folder)
+        except ResultError:
+            return None
+
+    @classmethod
     def read(cls, folder) -> "Manifest | None":
         """The folder's manifest; None when it has none; ResultError when it is unreadable."""
         path = Path(folder) / MANIFEST_NAME
@@ -188,12 +213,12 @@ class Manifest:
 
     def read_table(self, name: str):
         """A result table read back and checked (bytes, rows, instance ids)."""
-        import pandas as pd
-        path = self.checked_path(name)
-        frame = pd.read_parquet(path) if name.endswith(".parquet") else pd.read_csv(path)
-        why = check_frame(frame, self.files[name])
+        rec = self.files.get(name)
+        if rec is None:
+            raise ResultError(f"{self.folder / name}: not a file of this result ({MANIFEST_NAME} does not list it)")
+        frame, why = read_checked_table(self.folder / name, rec)
         if why is not None:
-            raise ResultError(f"{path}: {why}")
+            raise ResultError(f"{self.folder}/{why}; the result cannot be trusted (run it again)")
         return frame
 
     # -- writing -------------------------------------------------------------------------------
@@ -212,10 +237,23 @@ class Manifest:
             self.previous = sorted(set(old.previous) | set(old.files))
         return self.write()
 
+    def _name(self, path) -> str | None:
+        """``path`` relative to the folder, or None when it lies outside it."""
+        try:
+            return Path(path).absolute().relative_to(self.folder.absolute()).as_posix()
+        except ValueError:
+            return None
+
     def add(self, path, kind: str, frame=None, *, input: bool = False) -> None:
-        path = Path(path).absolute()
-        name = path.relative_to(self.folder.absolute()).as_posix()
-        (self.inputs if input else self.files)[name] = file_record(path, kind, frame)
+        """Record a written file; a file :meth:`recording` has already hashed keeps its hash and
+        gains its kind and what the table ``frame`` holds."""
+        name = self._name(path)
+        files = self.inputs if input else self.files
+        rec = files.get(name)
+        if rec is None:
+            files[name] = file_record(path, kind, frame)
+        else:
+            rec.update(kind=kind, **(frame_record(frame) if frame is not None else {}))
 
     def recording(self):
         """A context in which every file written (:func:`tisolar.files.write_atomic`) under the
@@ -225,16 +263,9 @@ class Manifest:
         from . import files
 
         def observe(path: Path) -> None:
-            path = Path(path).absolute()
-            try:
-                path.relative_to(self.folder.absolute())
-            except ValueError:
-                return
-            if path.name == MANIFEST_NAME:
-                return
-            name = path.relative_to(self.folder.absolute()).as_posix()
-            if name not in self.inputs:
-                self.files[name] = file_record(path, path.suffix.lstrip(".") or "file")
+            name = self._name(path)
+            if name is not None and name != MANIFEST_NAME and name not in self.inputs:
+                self.files[name] = file_record(path, Path(path).suffix.lstrip(".") or "file")
 
         @contextlib.contextmanager
         def ctx():
@@ -274,12 +305,8 @@ def write_result(folder, job: str, write, frames: dict | None = None, identity: 
     file is recorded (``frames``: name → the table written, for its rows and ids), the result is
     marked complete and the previous result's files that this one lacks are removed."""
     folder = Path(folder)
-    try:
-        old = Manifest.read(folder)
-    except ResultError:
-        old = None                    # an unreadable manifest is replaced by this result's
     m = Manifest(folder, job, identity)
-    m.begin(old)
+    m.begin(Manifest.read_replaceable(folder))
     m.merging()
     with m.recording():
         files = write()

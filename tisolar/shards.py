@@ -15,7 +15,7 @@ from typing import Sequence
 import pandas as pd
 
 from .files import read_parquet_metadata, write_parquet
-from .manifest import FORMAT, Manifest, ResultError, check_file, check_frame, file_record, read_record, write_record
+from .manifest import FORMAT, Manifest, ResultError, file_record, read_checked_table, read_record, write_record
 from .params import InstanceParams
 from .params.table import MODEL_COLUMN
 from .shard_run import Shard
@@ -27,6 +27,12 @@ __all__ = ["StudyPlan", "plan_study", "merge_shards", "ShardProgress",
 
 def _record_path(out: Path, k: int) -> Path:
     return out / "chunks" / f"chunk_{k:05d}.json"
+
+
+def checkpoint_count(out: Path) -> int:
+    """How many shards of the study folder ``out`` have a checkpoint record (the message after a fault)."""
+    chunks = Path(out) / "chunks"
+    return sum(1 for _ in chunks.glob("chunk_*.json")) if chunks.is_dir() else 0
 
 
 def _chunk_paths(out: Path, k: int) -> dict[str, Path]:
@@ -75,16 +81,9 @@ class StudyPlan:
             rec = record.get("files", {}).get(kind)
             if rec is None:
                 return None, f"its record lists no {kind} file"
-            why = check_file(path, rec)
+            tables[kind], why = read_checked_table(path, rec)
             if why is not None:
-                return None, f"{path.name}: {why}"
-            try:
-                tables[kind] = pd.read_parquet(path)
-            except Exception as e:      # noqa: BLE001 - any unreadable file is re-run, whatever pyarrow raises
-                return None, f"{path.name} is unreadable ({type(e).__name__})"
-            why = check_frame(tables[kind], rec)
-            if why is not None:
-                return None, f"{path.name}: {why}"
+                return None, why
         summ = tables["summary"]
         if "instance" not in summ.columns or summ["instance"].tolist() != want:
             return None, f"its summary holds other instances than {want[0]}…{want[-1]}"
@@ -135,12 +134,6 @@ class StudyPlan:
                           count=shard.count,
                           files={kind: file_record(paths[kind], kind, frame) for kind, frame in tables.items()}),
                      _record_path(self.out, shard.index))
-
-    def done_shards(self) -> int:
-        """How many shards have a checkpoint record in the folder (for the message after a fault)."""
-        if self.out is None:
-            return 0
-        return sum(1 for _ in (self.out / "chunks").glob("chunk_*.json"))
 
     def stop_after(self, k: int) -> None:
         """Keep the first ``k`` shards only (a stopping rule was met): the result holds their
