@@ -42,9 +42,20 @@ def _builtin_columns(study: EnsembleStudy) -> list[str]:
             + list(INSTANCE_METRIC_COLUMNS))
 
 
-def statistic_column_problem(study: EnsembleStudy, column: str) -> str | None:
+def _capabilities(study: EnsembleStudy) -> dict[str, bool]:
+    """Which of the model features that some metrics need any instance of the study has (read
+    from its first 4096 rows)."""
+    params = study.params
+    sample = study.instances(0, min(len(params), 4096)) if len(params) else [study.base_params()]
+    return {"clearance": any(p.joint.kind == "clearance" for p in sample),
+            "fem": any(p.thermal.load == "fem" for p in sample),
+            "ledger": any(p.metrics.energy_balance for p in sample)}
+
+
+def statistic_column_problem(study: EnsembleStudy, column: str, have: dict | None = None) -> str | None:
     """Why summary column ``column`` cannot be a statistic's or a map's value for this study
-    (a word, such as ``status``; a metric no instance's model has), or None."""
+    (a word, such as ``status``; a metric no instance's model has), or None. ``have``: the
+    study's :func:`_capabilities`, when the caller checks several columns."""
     from .runner import NON_NUMERIC_SUMMARY_COLUMNS, metric_needs
     base = study.base_params()
     words = set(NON_NUMERIC_SUMMARY_COLUMNS) | {k for k, v in base.flat().items() if isinstance(v, str)}
@@ -56,10 +67,7 @@ def statistic_column_problem(study: EnsembleStudy, column: str) -> str | None:
     need = metric_needs(column)
     if need is None:
         return None
-    sample = study.instances(0, min(len(params), 4096)) if len(params) else [base]
-    have = {"clearance": any(p.joint.kind == "clearance" for p in sample),
-            "fem": any(p.thermal.load == "fem" for p in sample),
-            "ledger": any(p.metrics.energy_balance for p in sample)}
+    have = have if have is not None else _capabilities(study)
     if not have[need]:
         why = {"clearance": "a clearance joint (joint.kind = 'clearance')",
                "fem": "the thermal FEM (thermal.load = 'fem')",
@@ -101,17 +109,13 @@ def check_study_settings(study: EnsembleStudy) -> None:
     taken = set(study.metrics) & set(_builtin_columns(study))
     if taken:
         raise StudyError(f"metrics {sorted(taken)}: the summary has columns of these names already; choose others")
-    if study.bands:
-        from .dims import SERIES_NAMES
-        listed = isinstance(study.bands, (list, tuple)) and all(isinstance(c, str) for c in study.bands)
-        bad = [c for c in study.bands if c not in SERIES_NAMES] if listed else []
-        if bad or not listed:
-            raise StudyError(f"outputs.bands: unknown channels {bad or study.bands!r}; known: {', '.join(SERIES_NAMES)}")
-    if study.timeseries_columns:
-        from .dims import SERIES_NAMES
-        bad = [c for c in study.timeseries_columns if c not in SERIES_NAMES]
-        if bad:
-            raise StudyError(f"outputs.timeseries: unknown channels {bad}; known: {', '.join(SERIES_NAMES)}")
+    from .dims import SERIES_NAMES
+    for key, channels in (("bands", study.bands), ("timeseries", study.timeseries_columns)):
+        if channels:
+            listed = isinstance(channels, (list, tuple)) and all(isinstance(c, str) for c in channels)
+            bad = [c for c in channels if c not in SERIES_NAMES] if listed else []
+            if bad or not listed:
+                raise StudyError(f"outputs.{key}: unknown channels {bad or channels!r}; known: {', '.join(SERIES_NAMES)}")
 
 
 def check_statistic_columns(study: EnsembleStudy, maps: dict, mc: dict, sens_outputs, *, where: str,
@@ -126,9 +130,10 @@ def check_statistic_columns(study: EnsembleStudy, maps: dict, mc: dict, sens_out
     if mc and "columns" not in mc:
         valued.append(("[mc] columns (default)", "max_wear_depth"))
     known = set(study_summary_columns(study))
+    have = _capabilities(study) if valued else None       # instances built once, not per column
     for label, c in valued:
         if c not in known:
             raise error(f"{where} {label} = {c!r}: not a column of the summary")
-        why = statistic_column_problem(study, c)
+        why = statistic_column_problem(study, c, have)
         if why is not None:
             raise error(f"{where} {label} = {c!r}: {why}")
