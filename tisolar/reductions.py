@@ -39,15 +39,17 @@ def write_study_reductions(spec, res, out: Path, target=None) -> list[Path]:
         import pandas as pd
         target(res.summary)                  # the state the result ends in
         files.append(write_csv(pd.DataFrame(target.history), out / "mc_target.csv"))
-    return files + _reductions(spec, res, out)
-
-
-def _reductions(spec, res, out: Path) -> list[Path]:
-    files = []
     if len(getattr(res, "bands", [])):
         from .plotting import plot_bands
         files.append(plot_bands(res.bands, out / "timeseries_bands.png"))
     return files + _maps_and_statistics(spec, res, out)
+
+
+def in_run_order(s, output: str):
+    """``output`` of the rows ``s`` in the design's run order (instance order), NaN where the
+    run failed: what a Saltelli or Morris design's estimators read."""
+    ordered = s.sort_values("instance")
+    return ordered[output].where(ordered["status"] == "finished").to_numpy(float)
 
 
 def _maps_and_statistics(spec, res, out: Path) -> list[Path]:
@@ -214,8 +216,7 @@ def _sobol(s, sens: dict, out: Path, floors: dict) -> list[Path]:
     files, tabs = [], []
     ordered = s.sort_values("instance")
     for o in sens["outputs"]:
-        y = ordered[o].where(ordered["status"] == "finished").to_numpy(float)
-        tab = _with_floor(sobol_indices(design, y).assign(output=o), floors.get(o))
+        tab = _with_floor(sobol_indices(design, in_run_order(s, o)).assign(output=o), floors.get(o))
         tabs.append(tab)
         files.append(plot_sobol(tab, out / f"sobol_{o}.png", output_label=axis_label(o)))
         files.append(plot_input_scatter(ordered, design.inputs, o, out / f"scatter_{o}.png",
@@ -232,12 +233,10 @@ def _morris(s, sens: dict, out: Path) -> list[Path]:
     from .plotting import plot_morris
     from .units import axis_label
     design = sens["design"]
-    ordered = s.sort_values("instance")
     files, tabs = [], []
     for o in sens["outputs"]:
-        y = ordered[o].where(ordered["status"] == "finished").to_numpy(float)
         try:
-            tab = design.analyze(y, seed=0).assign(output=o)
+            tab = design.analyze(in_run_order(s, o), seed=0).assign(output=o)
         except ValueError:
             continue          # too few complete trajectories
         tabs.append(tab)
@@ -284,8 +283,9 @@ def _per_cell_statistics(spec, s, out: Path) -> list[Path]:
                 files.append(write_csv(tab, out / f"{name}.csv"))
         ok = s[s["status"] == "finished"]
         inputs = [k for k in spec.sampled if k in ok.columns]
-        ranks = _per_cell(ok, cells, lambda m: pd.concat([rank_correlations(m, inputs, o).assign(output=o)
-                                                         for o in cols], ignore_index=True))
-        if ranks is not None and ok.groupby(list(cells)).size().min() >= 4:
-            files.append(write_csv(ranks, out / "rank_correlations.csv"))
+        if len(ok) and ok.groupby(list(cells)).size().min() >= 4:
+            ranks = _per_cell(ok, cells, lambda m: pd.concat([rank_correlations(m, inputs, o).assign(output=o)
+                                                             for o in cols], ignore_index=True))
+            if ranks is not None:
+                files.append(write_csv(ranks, out / "rank_correlations.csv"))
     return files

@@ -195,5 +195,5 @@ class Study:
         return design
 
     def _in_design_order(self, output: str):
-        s = self.summary.sort_values("instance")
-        return s[output].where(s["status"] == "finished").to_numpy(float)
+        from .reductions import in_run_order
+        return in_run_order(self.summary, output)
