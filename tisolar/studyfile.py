@@ -206,12 +206,8 @@ def load_study(path, *, quick: bool = False, limits=None, overrides=None, n: int
     settle_by = cfg.get("settle_by")
     if settle_by is not None:
         settle_by = _number(f"{where}: settle_by", settle_by, nonneg=True)
-    ov = {k: _param_value(f"{where} [overrides] {k}", v) for k, v in cfg.get("overrides", {}).items()}
-    from .params.instance import first_conflict
-    clash = first_conflict([(f"{where} [overrides] {k}", k) for k in ov] + [(f"--set {k}", k) for k in overrides or {}])
-    if clash:
-        raise StudyFileError(f"{clash[1]} and {clash[0]} both set {clash[2]}; give it in one place")
-    ov.update(overrides or {})
+    file_ov = {k: _param_value(f"{where} [overrides] {k}", v) for k, v in cfg.get("overrides", {}).items()}
+    ov = {**file_ov, **(overrides or {})}
     outputs = cfg.get("outputs", {})
     metrics = parse_metrics(where, outputs["metrics"], path.parent, StudyFileError) if "metrics" in outputs else {}
     ts_cols = outputs.get("timeseries")
@@ -299,11 +295,15 @@ def load_study(path, *, quick: bool = False, limits=None, overrides=None, n: int
         rows = rows * n_s * ((len(dists) + (2 if method == "sobol" else 1)) if sens else 1) + replicates
     elif n is not None:
         raise StudyFileError(f"{where}: --n needs a [sample] or [sensitivity] table")
-    # every parameter set in one place: a row's value would silently beat an override
-    sources = [(f"--set {k}" if k in (overrides or {}) else f"[overrides] {k}", k) for k in ov]
-    sources += [(f"[grid] {k}", k) for k in grid_axes] + [(f"[{label}.dists.{k}]", k) for k in dists]
-    sources += [(f"the table's column {k!r}", k) for k in (file_table.columns if file_table is not None else [])]
-    clash = first_conflict(sources)
+    # every parameter set in one place: one of two would win without a word (a row's value over
+    # an override, the command line over the file)
+    from .params.instance import first_conflict
+    fixed = [(f"--set {k}", k) for k in overrides or {}] + [(f"[overrides] {k}", k) for k in file_ov]
+    clash = first_conflict(fixed + [(f"[grid] {k}", k) for k in grid_axes] + [(f"[{label}.dists.{k}]", k) for k in dists])
+    # a table's own columns may share a field row by row (a NaN cell sets nothing): only an
+    # override beside one of them is a conflict
+    for k in (file_table.columns if file_table is not None else []):
+        clash = clash or first_conflict(fixed + [(f"the table's column {k!r}", k)])
     if clash:
         raise StudyFileError(f"{where}: {clash[0]} and {clash[1]} both set {clash[2]} (one of them would win "
                              "without a word); give it in one place")
@@ -371,9 +371,8 @@ def load_study(path, *, quick: bool = False, limits=None, overrides=None, n: int
         mc["target"] = analyses["target"]
     sensitivity = dict(design=design, outputs=sens_outputs) if design is not None else {}
     life = _life(where, cfg.get("life"), known) if "life" in cfg else {}
-    return StudySpec(study=study, maps=maps, mc=mc, sensitivity=sensitivity,
-                     sampled=list(dists) if design_cfg else [], life=life,
-                     dists=dict(dists) if design_cfg else {}, surrogate=analyses["surrogate"],
+    return StudySpec(study=study, maps=maps, mc=mc, sensitivity=sensitivity, sampled=list(dists), life=life,
+                     dists=dict(dists), surrogate=analyses["surrogate"],
                      cells=list(grid_axes) if sample and grid_axes else [])
 
 

@@ -263,3 +263,21 @@ def test_a_parameter_the_model_ignores_is_one_warning_line(tmp_path, capsys, mon
     lines = [ln for ln in err.splitlines() if "friction_coefficient" in ln]
     assert lines == ["warning: overrides['joint.friction_coefficient'] sets joint.friction_coefficient, which has "
                      "no effect here: the joint is 'ideal'; only a clearance joint (joint.kind = 'clearance') reads it"]
+
+
+def test_a_tables_columns_may_share_a_field_row_by_row(tmp_path, no_simulation):
+    """A table's clearance and sleeve-radius columns, one of them empty in each row, set the
+    field once per row: accepted; an override beside either is refused, and so is a row that
+    sets both."""
+    from tisolar.studyfile import StudyFileError, load_study
+    (tmp_path / "rows.csv").write_text("model,clearance,joint.sleeve_radius\nCJ-M,1e-4,\nCJ-M,,0.0102\n")
+    f = tmp_path / "s.toml"
+    f.write_text("table = 'rows.csv'\nt_end = 0.1\n")
+    assert len(load_study(f).study.params) == 2
+    f.write_text("table = 'rows.csv'\nt_end = 0.1\n[overrides]\n'joint.sleeve_radius' = 0.0103\n")
+    with pytest.raises(StudyFileError, match=r"\[overrides\] joint.sleeve_radius and the table's column 'clearance'"):
+        load_study(f)
+    (tmp_path / "rows.csv").write_text("model,clearance,joint.sleeve_radius\nCJ-M,1e-4,0.0102\n")
+    f.write_text("table = 'rows.csv'\nt_end = 0.1\n")
+    with pytest.raises(StudyFileError, match="both set joint.sleeve_radius"):
+        load_study(f)
