@@ -171,8 +171,9 @@ def _cmd_ensemble(args) -> int:
                                                       else "") + f", {int((s['status'] == 'finished').sum())} "
           f"finished, {int((s['status'] == 'failed').sum())} failed; wall {res.wall_time:.1f} s")
     from .shards import shard_report
-    if shard_report(res.shards):
-        print(f"  {shard_report(res.shards)}; table: {out / 'shards.csv'}")
+    report = shard_report(res.shards)
+    if report:
+        print(f"  {report}; table: {out / 'shards.csv'}")
     for f in dict.fromkeys(list(res.files.values()) + written):
         print(f"  wrote {f}")
     return 0 if (s["status"] == "finished").any() else 1

@@ -6,7 +6,8 @@ the polynomial-chaos surrogate and its Sobol indices (``[surrogate]``, :mod:`tis
 ``"kriging"``, a Gaussian process, for outputs a chaos fits poorly: its Q2 says which),
 ``degrees`` (the total degrees tried, the best cross-validated one is used; default [2, 3, 4]),
 ``outputs`` (default: the ``[mc]`` columns), ``folds`` (K-fold validation, default 10),
-``n_boot`` (bootstrap refits of the intervals, default 100).
+``n_boot`` (refits of the intervals: bootstrap for the chaos, default 100; half-samples for the
+Kriging, default 30).
 
 ``[mc] target`` (a table or a list of tables: ``column``, ``statistic`` = ``mean`` (default),
 ``qNN`` or ``p_exceed`` with ``threshold``, and ``rel_half_width`` or ``half_width``): the
@@ -61,9 +62,9 @@ def parse_surrogate(where: str, table: dict, *, sampled: bool, crossed: bool, de
 
 
 def write_surrogate(spec, s, out: Path) -> list[Path]:
-    """``chaos_indices.csv`` (S1, ST with intervals, the degree and Q2 per output),
-    ``chaos_pairs.csv`` (second-order indices), ``chaos_validation.csv`` (Q2 per degree tried)
-    and one plot per output, over the finished design rows ``s``."""
+    """``<method>_indices.csv`` (S1, ST with intervals, the degree and Q2 per output),
+    ``<method>_validation.csv`` (Q2 per degree tried), for the chaos ``chaos_pairs.csv``
+    (second-order indices), and one plot per output, over the finished design rows ``s``."""
     import pandas as pd
 
     from .files import write_csv
@@ -121,13 +122,15 @@ class PrecisionTarget:
         for t in self.targets:
             est, lo, hi = statistic(ok[t["column"]].to_numpy(float), t["statistic"], threshold=t.get("threshold"))
             half = (hi - lo) / 2.0
-            width = half / abs(est) if "rel_half_width" in t and est else half
+            relative = "rel_half_width" in t
+            # a relative width of an estimate of 0 is not a width: never met (NaN, as for n < 2)
+            width = (half / abs(est) if est else float("nan")) if relative else half
             goal = t.get("rel_half_width", t.get("half_width"))
             met = bool(width == width and width <= goal)          # NaN (n < 2) is not met
             met_all &= met
             self.history.append(dict(n=len(ok), column=t["column"], statistic=t["statistic"], estimate=est,
                                      estimate_low=lo, estimate_high=hi, half_width=half,
-                                     goal=goal, relative="rel_half_width" in t, met=met))
+                                     goal=goal, relative=relative, met=met))
         return met_all
 
 

@@ -33,7 +33,7 @@ from typing import Mapping, Sequence
 import numpy as np
 import pandas as pd
 
-__all__ = ["ChaosIndices", "chaos_indices", "kriging_indices", "require_openturns", "openturns_marginal"]
+__all__ = ["SurrogateIndices", "chaos_indices", "kriging_indices", "require_openturns", "openturns_marginal"]
 
 
 def require_openturns():
@@ -67,10 +67,11 @@ def openturns_marginal(d):
 
 
 @dataclass
-class ChaosIndices:
-    """The chaos of one output: ``indices`` (input, S1, S1_low, S1_high, ST, ST_low, ST_high),
+class SurrogateIndices:
+    """A surrogate's Sobol indices of one output: ``indices`` (input, S1, S1_low, S1_high, ST, ST_low, ST_high),
     ``pairs`` (input_a, input_b, S2, S2_low, S2_high: the second-order interaction indices) and
-    ``validation`` (one row per degree tried: degree, terms, Q2; ``chosen`` marks the degree used)."""
+    ``validation`` (one row per degree tried: degree, terms, Q2; ``chosen`` marks the degree used;
+    a Kriging has one row, degree 0, and no pairs)."""
     output: str
     indices: pd.DataFrame
     pairs: pd.DataFrame
@@ -130,7 +131,7 @@ def _q2(ot, x, y, marginals, degree: int, folds: int, seed: int) -> float:
 
 def chaos_indices(table: pd.DataFrame, inputs: Sequence[str], output: str, dists: Mapping[str, object], *,
                   degrees: Sequence[int] = (2, 3, 4), folds: int = 10, n_boot: int = 100, level: float = 0.95,
-                  seed: int = 0) -> ChaosIndices:
+                  seed: int = 0) -> SurrogateIndices:
     """Sobol indices of ``output`` from a polynomial chaos fitted to the rows of ``table``
     (the study's finished runs: inputs and output finite), at the degree of ``degrees`` with the
     best cross-validated Q2 (module docstring).
@@ -176,7 +177,7 @@ def chaos_indices(table: pd.DataFrame, inputs: Sequence[str], output: str, dists
         c["chosen"] = c["degree"] == degree
     checks[best]["terms"] = int(result.getIndices().getSize())
     validation = pd.DataFrame(checks)
-    return ChaosIndices(output, indices, pair_table, validation, degree, float(checks[best]["Q2"]), n)
+    return SurrogateIndices(output, indices, pair_table, validation, degree, float(checks[best]["Q2"]), n)
 
 
 def _unit_inputs(ot, x, marginals):
@@ -197,7 +198,7 @@ def _kriging(ot, u, y):
 
 def kriging_indices(table: pd.DataFrame, inputs: Sequence[str], output: str, dists: Mapping[str, object], *,
                     folds: int = 10, n_boot: int = 30, base_rows: int = 2048, level: float = 0.95,
-                    seed: int = 0) -> ChaosIndices:
+                    seed: int = 0) -> SurrogateIndices:
     """Sobol indices of ``output`` from a Gaussian process (Kriging) fitted to the rows of
     ``table``, where a chaos fits poorly (an output that oscillates in an input: docs/studies.md).
 
@@ -207,7 +208,7 @@ def kriging_indices(table: pd.DataFrame, inputs: Sequence[str], output: str, dis
     evaluations (:func:`tisolar.sensitivity.sobol_indices`); intervals Ŝ ± z·sd, sd from
     ``n_boot`` refits on half-samples drawn without replacement (each with a fresh design, so
     that they carry both the runs' sampling and the integration; a bootstrap's repeated points
-    break the likelihood of an interpolating process). Returned in a :class:`ChaosIndices` (``degree``
+    break the likelihood of an interpolating process). Returned in a :class:`SurrogateIndices` (``degree``
     0, ``pairs`` empty: the process gives no second-order indices here)."""
     from scipy import stats
 
@@ -253,4 +254,4 @@ def kriging_indices(table: pd.DataFrame, inputs: Sequence[str], output: str, dis
                             ST=st, ST_low=st - z * sdt, ST_high=st + z * sdt))
     validation = pd.DataFrame([dict(degree=0, terms=None, Q2=q2, chosen=True)])
     pairs = pd.DataFrame(columns=["input_a", "input_b", "S2", "S2_low", "S2_high"])
-    return ChaosIndices(output, tab, pairs, validation, 0, q2, n)
+    return SurrogateIndices(output, tab, pairs, validation, 0, q2, n)
