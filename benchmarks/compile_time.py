@@ -6,7 +6,7 @@ model and runs it for one output interval (the kernels a run needs are all compi
 then); the process's wall time to that point is the time a user waits before the first
 step. In the first process the cache is empty; the later ones find it filled by the
 first, whatever their N. The last row runs N = 1, 64 and 1000 in one process: only the
-first compiles. Each compile mode (tisolar.backend.COMPILE_MODES: ``fast`` skips Taichi's
+first compiles. Each compile mode (tisolar.sim.backend.COMPILE_MODES: ``fast`` skips Taichi's
 advanced IR optimisation, ``optimized`` runs it) has its own cache folder and rows.
 
 ``--rates``: after the compile rows, the cost of stepping in each mode from the filled

@@ -25,9 +25,9 @@ def main(argv=None):
     args = ap.parse_args(argv)
     import taichi as ti
 
-    from tisolar.engine import get_engine
-    from tisolar.integrator import MODE_STEP
-    from tisolar.kernels.linalg import bordered_tridiagonal_factor, bordered_tridiagonal_resolve, lu_solve_inplace
+    from tisolar.sim.engine import get_engine
+    from tisolar.sim.integrator import MODE_STEP
+    from tisolar.sim.kernels.linalg import bordered_tridiagonal_factor, bordered_tridiagonal_resolve, lu_solve_inplace
     from tisolar.params import preset
     n = args.n
     params = [preset(args.model, {"thermal.sunrise_time": 0.03 * (k % 10),

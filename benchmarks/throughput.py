@@ -83,7 +83,7 @@ def _params(model: str, n: int, over: dict | None = None):
 
 def _measure(params, t_sim: float, repeat: int, arch: str):
     """(instance-steps/s, Newton/step, factorisations/step, steps, wall, compile_s, engine)."""
-    from tisolar.engine import get_engine
+    from tisolar.sim.engine import get_engine
     n = len(params)
     t0 = time.perf_counter()
     eng = get_engine(params, arch=arch)
@@ -185,7 +185,7 @@ def main(argv=None):
                   f"{fl * r / rate:>8.1%}")
 
     if "clearance" not in skip:
-        from tisolar.engine import get_engine
+        from tisolar.sim.engine import get_engine
         n, t_sim = args.clearance_n, args.clearance_t_sim
         print(f"\n3. clearance joint (CJ-T-M, N = {n}, {t_sim} s from rest)")
         params = _params("CJ-T-M", n)
@@ -237,7 +237,7 @@ def main(argv=None):
 
 def _monte_carlo(path: str, n: int, t_end: float, arch: str):
     """Section 5: a study's members shard by shard as ``tisolar ensemble`` runs them."""
-    from tisolar.runner import simulate
+    from tisolar.sim.runner import simulate
     from tisolar.studyfile import load_study
     study = load_study(path, n=n or None).study
     t_end = t_end or study.t_end

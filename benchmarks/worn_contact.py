@@ -29,7 +29,7 @@ def main(argv=None):
     ap.add_argument("--repeat", type=int, default=3)
     a = ap.parse_args(argv)
     from tisolar import preset, simulate
-    from tisolar.life import limit_curvature, smooth_profile
+    from tisolar.life.mission import limit_curvature, smooth_profile
     params = [preset("CJ-T-M", {"joint.friction_coefficient": 0.15 * (1 + 1e-6 * k), "thermal.sunrise_time": 0.0})
               for k in range(a.n)]
     c = params[0].joint.clearance

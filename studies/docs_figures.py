@@ -68,7 +68,7 @@ SOURCES = {
 
 def source_commit(folder: Path) -> tuple[str, str]:
     """(commit, date) the folder's results were made on, from their metadata."""
-    from tisolar.files import read_parquet_metadata
+    from tisolar.io.files import read_parquet_metadata
     for name in ("summary.parquet", "life/life_summary.parquet", "life_summary.parquet"):
         f = folder / name
         if f.is_file():

@@ -7,7 +7,7 @@ import os
 import numpy as np
 import pytest
 
-from tisolar import backend
+from tisolar.sim import backend
 
 backend.init("cpu", compile=os.environ.get("TISOLAR_COMPILE") or "fast")
 

@@ -1,6 +1,6 @@
 """tisolar: batched rigid-flexible-thermal simulation of a spacecraft with a flexible solar panel.
 
-Importing tisolar does not start Taichi; :func:`tisolar.backend.init` (called by the
+Importing tisolar does not start Taichi; :func:`tisolar.sim.backend.init` (called by the
 runners) does.
 """
 from .params import InstanceParams, ParamError, instances_from_table, preset, preset_names
@@ -14,7 +14,7 @@ __all__ = ["InstanceParams", "ParamError", "instances_from_table", "preset", "pr
 def __getattr__(name):
     # the runners import lazily, so that `import tisolar` stays light and never starts Taichi
     if name == "simulate":
-        from .runner import simulate
+        from .sim.runner import simulate
         return simulate
     if name == "load":
         from .loading import load
@@ -23,6 +23,6 @@ def __getattr__(name):
         from .study_object import Study
         return Study
     if name in ("EnsembleStudy", "run_ensemble"):
-        from . import ensemble
+        from .study import ensemble
         return getattr(ensemble, name)
     raise AttributeError(f"module 'tisolar' has no attribute {name!r}")

@@ -63,22 +63,22 @@ def _overrides(pairs):
 
 
 def _limits(args):
-    from .limits import Limits
+    from .sim.limits import Limits
     return Limits(max_instances=getattr(args, "max_instances", None), max_memory_gb=args.max_memory_gb,
                   max_disk_gb=args.max_disk_gb)
 
 
 def _hold(out, kind, args, identity=None):
-    """Take the output folder before any work (:class:`tisolar.outdir.OutDir`)."""
-    from .outdir import OutDir
+    """Take the output folder before any work (:class:`tisolar.io.outdir.OutDir`)."""
+    from .io.outdir import OutDir
     return OutDir(out, kind, identity=identity, force=getattr(args, "force", False)).acquire()
 
 
 def _cmd_run(args) -> int:
-    from .dims import OUTPUT_NAMES
-    from .limits import check_job, estimate_job
+    from .sim.dims import OUTPUT_NAMES
+    from .sim.limits import check_job, estimate_job
     from .params import preset
-    from .runner import simulate
+    from .sim.runner import simulate
     given = _overrides(args.set)
     p = preset(args.model, given)
     from .params.relevance import warn_inert
@@ -139,8 +139,8 @@ def _cmd_validate(args) -> int:
 
 
 def _cmd_ensemble(args) -> int:
-    from .ensemble import run_ensemble
-    from .reductions import write_study_reductions
+    from .study.ensemble import run_ensemble
+    from .study.reductions import write_study_reductions
     from .studyfile import load_study
     if args.scheduler != "dask" and (args.address or args.workers or args.worker_threads):
         raise UsageError("--address/--workers/--worker-threads need --scheduler dask")
@@ -153,13 +153,13 @@ def _cmd_ensemble(args) -> int:
     out = Path(args.out)
     dask_opts = {}
     if args.scheduler == "dask":
-        from .scaleout import require_distributed
+        from .study.scaleout import require_distributed
         require_distributed()
         dask_opts = dict(address=args.address, cpu_threads=args.worker_threads)
         if args.address is None:
             dask_opts["n_workers"] = args.workers
     written: list[Path] = []
-    from .study_analyses import PrecisionTarget
+    from .study.analyses import PrecisionTarget
     target = PrecisionTarget(spec.mc["target"]) if spec.mc.get("target") else None
     res = run_ensemble(spec.study, arch=args.arch, out_dir=out, resume=args.resume, progress=not args.quiet,
                        scheduler=args.scheduler, limits=_limits(args), force=args.force, stop=target,
@@ -170,7 +170,7 @@ def _cmd_ensemble(args) -> int:
     print(f"{spec.study.name}: {len(s)} instances" + (f" of {planned} planned (the [mc] target was met)" if planned
                                                       else "") + f", {int((s['status'] == 'finished').sum())} "
           f"finished, {int((s['status'] == 'failed').sum())} failed; wall {res.wall_time:.1f} s")
-    from .shards import shard_report
+    from .study.shards import shard_report
     report = shard_report(res.shards)
     if report:
         print(f"  {report}; table: {out / 'shards.csv'}")
@@ -180,8 +180,8 @@ def _cmd_ensemble(args) -> int:
 
 
 def _cmd_life(args) -> int:
-    from .life import run_life
-    from .life_reports import write_life_reductions
+    from .life.mission import run_life
+    from .life.reports import write_life_reductions
     from .studyfile import load_study
     spec = load_study(args.study, quick=args.quick, limits=_limits(args), overrides=_overrides(args.set))
     if not spec.life:
@@ -271,7 +271,7 @@ _count, _natural = _integer(1), _integer(0)
 def _common(p, *, out: str, arch: str | None = "cpu", force: bool = True, limits: bool = True) -> None:
     """The options every writing command shares; ``arch=None``: no --arch, ``"study"``: the
     study file's arch by default."""
-    from .backend import ARCHES, COMPILE_MODES
+    from .sim.backend import ARCHES, COMPILE_MODES
     p.add_argument("--out", default=out, help="output folder")
     if arch is not None:
         p.add_argument("--arch", default=None if arch == "study" else arch, choices=ARCHES,
@@ -359,8 +359,8 @@ def main(argv=None) -> int:
     """Run the command line; a bad input is one ``error:`` line on stderr and exit code 2,
     before Taichi starts and before anything is written."""
     from .expr import ExprError
-    from .limits import LimitError
-    from .outdir import OutDirError
+    from .sim.limits import LimitError
+    from .io.outdir import OutDirError
     from .params import ParamError
     argv = list(argv) if argv is not None else sys.argv[1:]
     args = build_parser().parse_args(argv)
@@ -369,15 +369,15 @@ def main(argv=None) -> int:
         os.environ["ENABLE_TAICHI_HEADER_PRINT"] = "0"
     if getattr(args, "compile", None):
         os.environ["TISOLAR_COMPILE"] = args.compile      # the process and the workers it starts
-    from .backend import compile_mode
+    from .sim.backend import compile_mode
     try:
         compile_mode()                                    # a bad TISOLAR_COMPILE, before any work
     except ValueError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
-    from .files import WriteError
-    from .manifest import ResultError
-    from .study import StudyError
+    from .io.files import WriteError
+    from .io.manifest import ResultError
+    from .study.spec import StudyError
     from .studyfile import StudyFileError
     from .faults import Terminated, show_warning, terminate_as_interrupt, way_on
     previous_term = terminate_as_interrupt()

@@ -16,7 +16,7 @@ def show_warning(message, category, filename, lineno, file=None, line=None):
     import warnings
 
     from .params.relevance import InertParameterWarning
-    from .study import StudyWarning
+    from .study.spec import StudyWarning
     if issubclass(category, (InertParameterWarning, StudyWarning)):
         print(f"warning: {message}", file=file or sys.stderr)
     else:
@@ -47,10 +47,10 @@ def way_on(args, argv) -> str:
     if out is None or command not in ("ensemble", "life"):
         return "nothing was kept of the file being written; run the command again"
     if command == "ensemble":
-        from .shards import checkpoint_count
+        from .study.shards import checkpoint_count
         folder, done, unit = Path(out) / "chunks", checkpoint_count(Path(out)), "shard(s)"
     else:
-        from .life_checkpoints import checkpoint_count
+        from .life.checkpoints import checkpoint_count
         folder = Path(out) / "life"
         done, unit = checkpoint_count(folder), "life update(s)"
     import shlex

@@ -10,20 +10,20 @@ __all__ = ["load"]
 def load(path):
     """The result in a folder written by tisolar.
 
-    Returns a :class:`tisolar.results.SimulationResult` for ``tisolar run`` / ``paper``
-    folders (wide time series), a :class:`tisolar.study.EnsembleResult` for study
+    Returns a :class:`tisolar.io.results.SimulationResult` for ``tisolar run`` / ``paper``
+    folders (wide time series), a :class:`tisolar.study.spec.EnsembleResult` for study
     folders (long time series, wear profiles, the shard timing table) and a
-    :class:`tisolar.life.LifeResult` for ``tisolar life`` folders; metadata (provenance,
-    the study file) as written. Units of every column: :func:`tisolar.files.read_parquet_units`.
+    :class:`tisolar.life.mission.LifeResult` for ``tisolar life`` folders; metadata (provenance,
+    the study file) as written. Units of every column: :func:`tisolar.io.files.read_parquet_units`.
 
     Every file read is first checked against the folder's ``manifest.json`` (its bytes, rows
-    and instance ids, :mod:`tisolar.manifest`).
+    and instance ids, :mod:`tisolar.io.manifest`).
 
     Raises:
         FileNotFoundError: no tisolar result in the folder.
-        tisolar.manifest.ResultError: the result did not finish, or a file is not the one written.
+        tisolar.io.manifest.ResultError: the result did not finish, or a file is not the one written.
     """
-    from .manifest import Manifest
+    from .io.manifest import Manifest
     out = Path(path)
     if not out.is_dir():
         raise FileNotFoundError(f"{out}: no such folder")
@@ -31,7 +31,7 @@ def load(path):
     if manifest is None:
         return _load_unchecked(out)
     manifest.require_complete()
-    from .files import read_parquet_metadata
+    from .io.files import read_parquet_metadata
     return _result(manifest.job, manifest.read_table, lambda name: name in manifest.files,
                    lambda name: read_parquet_metadata(manifest.checked_path(name)), list(manifest.files))
 
@@ -49,7 +49,7 @@ def _result(job: str, read, has, meta_of, names=()):
         return read(name) if has(name) else pd.DataFrame(columns=columns)
 
     if job == "life":
-        from .life import LifeResult
+        from .life.mission import LifeResult
         meta = meta_of("life_summary.parquet")
         tables = {k: read(f"life_{k}.parquet") for k in ("updates", "profiles", "summary")}
         return LifeResult(**tables, metadata=meta, wall_time=float(meta.get("wall_time_s", 0.0)))
@@ -57,7 +57,7 @@ def _result(job: str, read, has, meta_of, names=()):
     summary = read("summary.parquet")
     wear = table("wear_profiles.parquet", ["instance", "angle_deg", "wear_depth"])
     if job == "study":
-        from .study import EnsembleResult
+        from .study.spec import EnsembleResult
         # every other table of the result, by name (a map's Parquet file wins over its CSV twin)
         reductions = {}
         for name in sorted(names, key=lambda n: n.endswith(".parquet")):
@@ -67,7 +67,7 @@ def _result(job: str, read, has, meta_of, names=()):
                               wear_profiles=wear, metadata=meta, wall_time=float(meta.get("wall_time", 0.0)),
                               shards=table("shards.csv", []), reductions=reductions,
                               bands=table("timeseries_bands.parquet", []))
-    from .results import SimulationResult
+    from .io.results import SimulationResult
     return SimulationResult(summary=summary, timeseries=table("timeseries.parquet", ["instance", "t"]),
                             wear_profiles=wear, wall_time=float(meta.get("wall_time", 0.0)),
                             compile_time=float(meta.get("compile_time", 0.0)), metadata=meta)
@@ -79,8 +79,8 @@ def _load_unchecked(out: Path):
 
     import pandas as pd
 
-    from .files import read_parquet_metadata
-    from .outdir import MARKER_NAME
+    from .io.files import read_parquet_metadata
+    from .io.outdir import MARKER_NAME
     if (out / "life_summary.parquet").is_file():
         job = "life"
     elif (out / "summary.parquet").is_file():

@@ -16,8 +16,8 @@ import numpy as np
 import pandas as pd
 
 from .params import preset
-from .files import write_csv, write_text
-from .runner import simulate
+from .io.files import write_csv, write_text
+from .sim.runner import simulate
 
 __all__ = ["MODELS", "SIX", "BASELINES", "ALL_MODELS", "model_params", "run_paper", "claims_table",
            "claim_ratios", "CLAIM_RATIOS", "FIGURES", "superposition_error", "superposition_residual",
@@ -44,7 +44,7 @@ def _series(res, name):
 
 
 def _six(res, col, ylabel, path, *, scale=1.0, log=False):
-    from .plotting import figure, save
+    from .io.plotting import figure, save
     fig, axes = figure(3, 2, size=(5.5, 2.6))
     for k, name in enumerate(SIX):
         ax = axes.flat[k]
@@ -61,7 +61,7 @@ def _six(res, col, ylabel, path, *, scale=1.0, log=False):
 
 
 def _models(res, names, cols, path):
-    from .plotting import figure, save
+    from .io.plotting import figure, save
     fig, axes = figure(1, len(cols), size=(4.6, 3.2))
     for j, (col, ylabel, scale) in enumerate(cols):
         for name in names:
@@ -75,7 +75,7 @@ def _models(res, names, cols, path):
 
 
 def write_figures(res, out: Path, figures=None) -> list[Path]:
-    from .plotting import figure, save
+    from .io.plotting import figure, save
     figures = FIGURES if figures is None else figures
     files = []
 

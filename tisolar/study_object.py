@@ -20,7 +20,7 @@ class Study:
     :meth:`run`; then :meth:`statistics`, :meth:`first_order`, :meth:`sobol`, :meth:`morris`,
     :meth:`chaos`, :meth:`maps`. ``spec`` is the :class:`tisolar.studyfile.StudySpec` (the
     runnable ``spec.study``, the maps and statistics asked for, the sampled inputs and their
-    distributions), ``result`` the :class:`tisolar.study.EnsembleResult` once run or loaded."""
+    distributions), ``result`` the :class:`tisolar.study.spec.EnsembleResult` once run or loaded."""
 
     def __init__(self, spec, result=None, folder=None):
         self.spec, self.result, self.folder = spec, result, folder
@@ -36,12 +36,12 @@ class Study:
     @classmethod
     def sample(cls, dists: Mapping[str, object], n: int, *, method: str = "lhs", seed: int = 0, copula=None,
                mc: Sequence[str] = (), **study) -> "Study":
-        """``n`` rows drawn from ``dists`` (:mod:`tisolar.sampling`; ``copula``: a
-        :class:`tisolar.sampling.Copula`) as an :class:`tisolar.ensemble.EnsembleStudy`
+        """``n`` rows drawn from ``dists`` (:mod:`tisolar.study.sampling`; ``copula``: a
+        :class:`tisolar.study.sampling.Copula`) as an :class:`tisolar.study.ensemble.EnsembleStudy`
         (``study``: ``base``, ``t_end``, ``chunk_size``, … ); ``mc``: the columns that
         :meth:`statistics` takes by default."""
-        from .sampling import sample
-        from .study import EnsembleStudy
+        from .study.sampling import sample
+        from .study.spec import EnsembleStudy
         from .studyfile import StudySpec
         table = sample(method, dists, n, seed, copula)
         return cls(StudySpec(study=EnsembleStudy(params=table, seed=seed, **study),
@@ -49,10 +49,10 @@ class Study:
 
     @classmethod
     def design(cls, design, dists: Mapping[str, object], *, outputs: Sequence[str] = (), **study) -> "Study":
-        """A Saltelli (:func:`tisolar.sensitivity.saltelli_design`) or Morris
-        (:func:`tisolar.screening.morris_design`) design as a study whose :meth:`sobol` or
+        """A Saltelli (:func:`tisolar.study.sensitivity.saltelli_design`) or Morris
+        (:func:`tisolar.study.screening.morris_design`) design as a study whose :meth:`sobol` or
         :meth:`morris` reads its runs back in design order."""
-        from .study import EnsembleStudy
+        from .study.spec import EnsembleStudy
         from .studyfile import StudySpec
         return cls(StudySpec(study=EnsembleStudy(params=design.table, **study),
                              sensitivity=dict(design=design, outputs=list(outputs)), sampled=list(dists),
@@ -72,7 +72,7 @@ class Study:
             from pathlib import Path
             text = res.metadata.get("study_file") or ""
             if not text:
-                from .study import StudyError
+                from .study.spec import StudyError
                 raise StudyError(f"{folder}: the result records no study file (run from Python?): give study_file=")
             with tempfile.TemporaryDirectory() as tmp:
                 f = Path(tmp) / f"{res.metadata.get('study', 'study')}.toml"
@@ -87,7 +87,7 @@ class Study:
                     if study.spec.study.fingerprint() == res.metadata.get("fingerprint"):
                         break
                 else:
-                    from .study import StudyError
+                    from .study.spec import StudyError
                     raise StudyError(f"{folder}: its recorded study file does not give the study that ran "
                                      "(a table file beside it, or --set/--n/--seed on the command line?): "
                                      "give study_file= and the options it ran with")
@@ -96,14 +96,14 @@ class Study:
 
     # -- running -------------------------------------------------------------------------------
     def run(self, out=None, **options) -> "Study":
-        """Run it (:func:`tisolar.ensemble.run_ensemble`; ``options``: ``resume``, ``progress``,
+        """Run it (:func:`tisolar.study.ensemble.run_ensemble`; ``options``: ``resume``, ``progress``,
         ``scheduler`` …); with ``out`` the study file's reductions are written there too."""
-        from .ensemble import run_ensemble
+        from .study.ensemble import run_ensemble
         finish = None
         if out is not None:
             from pathlib import Path
 
-            from .reductions import write_study_reductions
+            from .study.reductions import write_study_reductions
             finish = lambda r: write_study_reductions(self.spec, r, Path(out))  # noqa: E731
         self.result = run_ensemble(self.spec.study, out_dir=out, finish=finish, **options)
         self.folder = out
@@ -112,9 +112,9 @@ class Study:
     @property
     def summary(self) -> pd.DataFrame:
         """The design's own rows of the summary (noise replicates left out)."""
-        from .reductions import design_rows
+        from .study.reductions import design_rows
         if self.result is None:
-            from .study import StudyError
+            from .study.spec import StudyError
             raise StudyError("the study has not run: call .run() (or build it with Study.load)")
         return design_rows(self.result.summary)
 
@@ -126,8 +126,8 @@ class Study:
     def statistics(self, columns: Sequence[str] | None = None, exceed: Mapping[str, float] | None = None) -> pd.DataFrame:
         """Mean, std, quantiles with their intervals and P(> threshold) of ``columns`` (default:
         the study's ``[mc]`` columns), per cell where a sample is crossed with a grid."""
-        from .reductions import _per_cell
-        from .tables import mc_statistics
+        from .study.reductions import _per_cell
+        from .study.tables import mc_statistics
         columns = list(columns or self.spec.mc.get("columns", []))
         if not columns:
             from .arguments import ArgumentError
@@ -138,38 +138,38 @@ class Study:
 
     def first_order(self, output: str, **options) -> pd.DataFrame:
         """First-order Sobol indices of ``output`` from the sample itself (EASI,
-        :func:`tisolar.sensitivity.first_order_given_data`)."""
-        from .sensitivity import first_order_given_data
+        :func:`tisolar.study.sensitivity.first_order_given_data`)."""
+        from .study.sensitivity import first_order_given_data
         return first_order_given_data(self._finished(), self._inputs(), output, **options)
 
     def sobol(self, output: str, **options) -> pd.DataFrame:
-        """S1 and ST of ``output`` from the study's Saltelli design (:func:`tisolar.sensitivity.sobol_indices`)."""
-        from .sensitivity import SaltelliDesign, sobol_indices
+        """S1 and ST of ``output`` from the study's Saltelli design (:func:`tisolar.study.sensitivity.sobol_indices`)."""
+        from .study.sensitivity import SaltelliDesign, sobol_indices
         design = self._design(SaltelliDesign, "a Saltelli design ([sensitivity] method = 'sobol')")
         return sobol_indices(design, self._in_design_order(output), **options)
 
     def morris(self, output: str, **options) -> pd.DataFrame:
         """μ*, σ of ``output``'s elementary effects from the study's Morris design."""
-        from .screening import MorrisDesign
+        from .study.screening import MorrisDesign
         design = self._design(MorrisDesign, "a Morris design ([sensitivity] method = 'morris')")
         return design.analyze(self._in_design_order(output), **options)
 
     def chaos(self, output: str, **options):
         """A polynomial chaos of ``output`` fitted to the sample's runs
-        (:func:`tisolar.surrogate.chaos_indices`: S1, ST, S2 with intervals, Q²)."""
-        from .surrogate import chaos_indices
+        (:func:`tisolar.study.surrogate.chaos_indices`: S1, ST, S2 with intervals, Q²)."""
+        from .study.surrogate import chaos_indices
         return chaos_indices(self._finished(), self._inputs(), output, self.spec.dists, **options)
 
     def kriging(self, output: str, **options):
         """A Gaussian process of ``output`` fitted to the sample's runs
-        (:func:`tisolar.surrogate.kriging_indices`: S1, ST with intervals, Q²)."""
-        from .surrogate import kriging_indices
+        (:func:`tisolar.study.surrogate.kriging_indices`: S1, ST with intervals, Q²)."""
+        from .study.surrogate import kriging_indices
         return kriging_indices(self._finished(), self._inputs(), output, self.spec.dists, **options)
 
     def maps(self) -> dict[str, pd.DataFrame]:
         """The study file's maps (``wear``, ``stability``) over the finished runs."""
-        from .reductions import random_members
-        from .tables import stability_map, wear_map
+        from .study.reductions import random_members
+        from .study.tables import stability_map, wear_map
         out, s = {}, self.summary
         if "wear" in self.spec.maps:
             m = self.spec.maps["wear"]
@@ -195,5 +195,5 @@ class Study:
         return design
 
     def _in_design_order(self, output: str):
-        from .reductions import in_run_order
+        from .study.reductions import in_run_order
         return in_run_order(self.summary, output)

@@ -1,8 +1,8 @@
-"""Study files (TOML) → :class:`tisolar.ensemble.EnsembleStudy` plus the maps to draw.
+"""Study files (TOML) → :class:`tisolar.study.ensemble.EnsembleStudy` plus the maps to draw.
 
 Top-level keys: ``name, arch, base, t_end, output_dt, chunk_size, seed, settle_time,
 attitude_threshold, settle_by, table`` and the tables ``[overrides]``, ``[grid]``,
-``[sample]`` (``method`` = one of :data:`tisolar.sampling.SAMPLERS`, ``n``,
+``[sample]`` (``method`` = one of :data:`tisolar.study.sampling.SAMPLERS`, ``n``,
 ``[sample.dists.<param>]``), ``[sensitivity]`` (``method = "sobol"``, ``n``, ``outputs``,
 ``[sensitivity.dists.<param>]``: a Saltelli design, or ``method = "morris"`` with ``n``
 trajectories on ``levels`` (4) values: Morris screening; both with ``noise_replicates``, the
@@ -23,18 +23,18 @@ import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .study_checks import check_study_settings, study_summary_columns
-from .dims import OUTPUT_NAMES
-from .study import EnsembleStudy
-from .study_analyses import SURROGATE_KEYS, parse_analyses, parse_metrics
-from .sampling import SAMPLERS, distribution_from_dict, grid
-from .sampling import sample as draw_sample
+from .study.checks import check_study_settings, study_summary_columns
+from .sim.dims import OUTPUT_NAMES
+from .study.spec import EnsembleStudy
+from .study.analyses import SURROGATE_KEYS, parse_analyses, parse_metrics
+from .study.sampling import SAMPLERS, distribution_from_dict, grid
+from .study.sampling import sample as draw_sample
 
 __all__ = ["StudyFileError", "StudySpec", "load_study", "NOISE_REPLICATES"]
 
 NOISE_REPLICATES = 8
 """Default number of noise-floor replicate pairs of a [sample] or [sensitivity] design
-(tisolar.sensitivity.add_noise_replicates): 8 pairs give σ²_noise to within a factor ~2 (χ²_8)."""
+(tisolar.study.sensitivity.add_noise_replicates): 8 pairs give σ²_noise to within a factor ~2 (χ²_8)."""
 
 
 class StudyFileError(ValueError):
@@ -60,17 +60,17 @@ class StudySpec:
     maps: dict = field(default_factory=dict)
     mc: dict = field(default_factory=dict)
     sensitivity: dict = field(default_factory=dict)
-    """``design`` (:class:`tisolar.sensitivity.SaltelliDesign`) and ``outputs`` of a [sensitivity] study."""
+    """``design`` (:class:`tisolar.study.sensitivity.SaltelliDesign`) and ``outputs`` of a [sensitivity] study."""
     sampled: list = field(default_factory=list)
     """The inputs drawn from distributions ([sample] or [sensitivity]): the rank measures' inputs."""
     cells: list = field(default_factory=list)
     """The [grid] axes a [sample] is crossed with: statistics are taken per cell, never pooled."""
     life: dict = field(default_factory=dict)
-    """``settings`` (:class:`tisolar.life.LifeSettings`) and the map axes ``x``, ``y`` of a [life] study."""
+    """``settings`` (:class:`tisolar.life.mission.LifeSettings`) and the map axes ``x``, ``y`` of a [life] study."""
     dists: dict = field(default_factory=dict)
-    """The sampled inputs' distributions (:mod:`tisolar.sampling`)."""
+    """The sampled inputs' distributions (:mod:`tisolar.study.sampling`)."""
     surrogate: dict = field(default_factory=dict)
-    """The checked ``[surrogate]`` table (:mod:`tisolar.study_analyses`)."""
+    """The checked ``[surrogate]`` table (:mod:`tisolar.study.analyses`)."""
 
 
 def _check_keys(where: str, d: dict, allowed: set):
@@ -163,7 +163,7 @@ def load_study(path, *, quick: bool = False, limits=None, overrides=None, n: int
     """Read and validate a study file; ``quick`` applies its ``[quick]`` table.
 
     Every key is checked (type, range, the map and statistics columns it names) and the
-    study's size against ``limits`` (:class:`tisolar.limits.Limits`) before any table is
+    study's size against ``limits`` (:class:`tisolar.sim.limits.Limits`) before any table is
     built, so a bad file costs an error line naming the file and the key.
 
     Args:
@@ -171,7 +171,7 @@ def load_study(path, *, quick: bool = False, limits=None, overrides=None, n: int
             (the CLI's ``--set``).
         n: replaces ``[sample] n``; seed: replaces ``seed``.
     """
-    from .limits import LimitError, check_job, estimate_job
+    from .sim.limits import LimitError, check_job, estimate_job
     path = Path(path)
     text = _read(path)
     try:
@@ -194,7 +194,7 @@ def load_study(path, *, quick: bool = False, limits=None, overrides=None, n: int
     name = _string(f"{where}: name", cfg.get("name", path.stem))
     base = _string(f"{where}: base", cfg.get("base", "III"))
     arch = _string(f"{where}: arch", cfg.get("arch", "cpu"))
-    from .backend import ARCHES
+    from .sim.backend import ARCHES
     if arch not in ARCHES:
         raise StudyFileError(f"{where}: arch = {arch!r} is invalid: allowed {', '.join(ARCHES)}")
     t_end = _number(f"{where}: t_end", cfg.get("t_end", 10.0), positive=True)
@@ -279,7 +279,7 @@ def load_study(path, *, quick: bool = False, limits=None, overrides=None, n: int
             raise StudyFileError(f"{where} [{label}]: no [{label}.dists.<parameter>] given")
         copula = None
         if "copula" in design_cfg:
-            from .sampling import copula_from_dict
+            from .study.sampling import copula_from_dict
             try:
                 copula = copula_from_dict(_table(f"{where} [sample.copula]", design_cfg["copula"]), list(dists))
             except ValueError as e:
@@ -327,13 +327,13 @@ def load_study(path, *, quick: bool = False, limits=None, overrides=None, n: int
     if grid_axes:
         tables.append(grid(grid_axes))
     if sample or sens:
-        from .sensitivity import add_noise_replicates
+        from .study.sensitivity import add_noise_replicates
     if sample:
         t = draw_sample(method, dists, n_s, seed, copula)
         tables.append(add_noise_replicates(t, dists, replicates) if replicates else t)
     if sens:
-        from .screening import morris_design
-        from .sensitivity import saltelli_design
+        from .study.screening import morris_design
+        from .study.sensitivity import saltelli_design
         try:
             design = saltelli_design(dists, n_s, seed) if method == "sobol" else morris_design(
                 dists, n_s, seed, levels=sens.get("levels", 4))
@@ -377,7 +377,7 @@ def load_study(path, *, quick: bool = False, limits=None, overrides=None, n: int
 
 
 def _life(where: str, cfg: dict, known: set) -> dict:
-    from .life import LifeError, LifeSettings
+    from .life.mission import LifeError, LifeSettings
     if "cycles" not in cfg:
         raise StudyFileError(f"{where} [life]: needs cycles (the mission's duty cycles)")
     kw = dict(cycles=_number(f"{where} [life] cycles", cfg["cycles"], positive=True))

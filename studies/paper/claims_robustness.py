@@ -36,11 +36,11 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from tisolar.files import write_csv
+from tisolar.io.files import write_csv
 from tisolar.paper import ALL_MODELS, CLAIM_RATIOS, claim_ratios, claims_table, model_params
-from tisolar.results import SimulationResult
-from tisolar.runner import simulate
-from tisolar.sampling import Uniform, sample
+from tisolar.io.results import SimulationResult
+from tisolar.sim.runner import simulate
+from tisolar.study.sampling import Uniform, sample
 
 READINGS = {
     "as shipped": {},
@@ -125,7 +125,7 @@ def plot_ratios(table: pd.DataFrame, path: Path) -> Path:
     the paper's band (shaded)."""
     from matplotlib.ticker import NullFormatter
 
-    from tisolar.plotting import figure, save
+    from tisolar.io.plotting import figure, save
     names = list(dict.fromkeys(table["ratio"]))
     ncols = (len(names) + 1) // 2
     fig, axes = figure(2, ncols, size=(3.6, 3.4))

@@ -11,7 +11,7 @@ Command:
 import numpy as np
 
 from tisolar.params import preset
-from tisolar.runner import simulate
+from tisolar.sim.runner import simulate
 
 
 def main(members=12, t_end=5.0):

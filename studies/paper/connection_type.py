@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from tisolar.params import preset
-from tisolar.runner import simulate
+from tisolar.sim.runner import simulate
 
 
 def main(argv=None):
@@ -28,7 +28,7 @@ def main(argv=None):
     names = ["I", "II", "III"]
     res = simulate([preset(n) for n in names], t_end=args.t_end, output_dt=0.02, names=names, progress=True)
     res.save(out, plot=False)
-    from tisolar.plotting import figure
+    from tisolar.io.plotting import figure
     import matplotlib.pyplot as plt
     panels = [("body_x", "body x [m]", 1), ("body_y_rel", "body y [m]", 1), ("body_theta", "body rotation [rad]", 1),
               ("tip_y_rel", "tip deflection [m]", 1), ("latch_torque", "lock torque [N·m]", 1),

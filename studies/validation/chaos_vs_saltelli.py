@@ -3,9 +3,9 @@
 that a Saltelli design needs n (d + 2) runs for?
 
 Reads a finished ``studies/sensitivity_clearance_first_order.toml`` folder (its design rows,
-not the noise replicates), fits a chaos per output (:func:`tisolar.surrogate.chaos_indices`:
+not the noise replicates), fits a chaos per output (:func:`tisolar.study.surrogate.chaos_indices`:
 degrees 2–5 tried, the best 10-fold cross-validated Q2 used, 200 bootstrap refits for the
-intervals) and a Gaussian process (:func:`tisolar.surrogate.kriging_indices`, 50 refits), and writes ``chaos_vs_saltelli.csv`` and the second-order indices ``chaos_pairs.csv``; with ``--saltelli`` (the Saltelli study's
+intervals) and a Gaussian process (:func:`tisolar.study.surrogate.kriging_indices`, 50 refits), and writes ``chaos_vs_saltelli.csv`` and the second-order indices ``chaos_pairs.csv``; with ``--saltelli`` (the Saltelli study's
 ``sobol_indices.csv``) its S_T and intervals are joined and each input marked where the two
 intervals overlap.
 
@@ -22,10 +22,10 @@ from pathlib import Path
 import pandas as pd
 
 from tisolar import load
-from tisolar.files import write_csv
-from tisolar.reductions import design_rows
+from tisolar.io.files import write_csv
+from tisolar.study.reductions import design_rows
 from tisolar.studyfile import load_study
-from tisolar.surrogate import chaos_indices, kriging_indices
+from tisolar.study.surrogate import chaos_indices, kriging_indices
 
 ROOT = Path(__file__).parents[2]
 OUTPUTS = ["max_wear_depth", "max_abs_contact_force", "max_abs_late_body_theta"]

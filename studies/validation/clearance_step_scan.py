@@ -9,7 +9,7 @@ Command:
     python studies/validation/clearance_step_scan.py
 """
 from tisolar.params import preset
-from tisolar.runner import simulate
+from tisolar.sim.runner import simulate
 
 CASES = [(1e-3, 1e-8), (5e-4, 1e-8), (1e-3, 1e-9), (5e-4, 1e-9), (1e-3, 1e-10)]
 

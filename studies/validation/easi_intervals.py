@@ -3,7 +3,7 @@
 For known cases — Ishigami's x1, x2 (strong), x3 (first order 0 but interacting) and a pure
 null input; and y = 3a² + 0.1b (a dominant smooth effect, S_a = 0.99896, and a weak one,
 S_b = 0.00104) — draws ``--trials`` independent samples of n runs, computes EASI's estimate
-(tisolar.sensitivity) and four 95 % intervals from the same 400 bootstrap resamples:
+(tisolar.study.sensitivity) and four 95 % intervals from the same 400 bootstrap resamples:
 
 - ``percentile``: the resamples' 2.5 / 97.5 % quantiles (tisolar's interval before issue 25);
 - ``bca``: bias-corrected and accelerated (Efron 1987), acceleration from the jackknife;
@@ -25,8 +25,8 @@ import numpy as np
 import pandas as pd
 from scipy import stats
 
-from tisolar.files import write_csv
-from tisolar.sensitivity import _easi_batch
+from tisolar.io.files import write_csv
+from tisolar.study.sensitivity import _easi_batch
 
 M = 6
 

@@ -24,8 +24,8 @@ import numpy as np
 import pandas as pd
 
 from tisolar import preset
-from tisolar.files import write_csv
-from tisolar.runner import simulate
+from tisolar.io.files import write_csv
+from tisolar.sim.runner import simulate
 from tisolar.validation.energy_cases import CONSERVATIVE, energy_order_runs
 
 STEPS = (1e-4, 5e-5, 2.5e-5, 1.25e-5, 6.25e-6)
@@ -60,7 +60,7 @@ def dissipation_table(t_end: float = 20.0) -> pd.DataFrame:
 
 
 def plot_order(table: pd.DataFrame, path: Path) -> None:
-    from tisolar.plotting import figure, save
+    from tisolar.io.plotting import figure, save
     fig, ax = figure(1, 1, size=(5.2, 3.8))
     for name, g in table.groupby("case", sort=False):
         ax[0, 0].loglog(g["h"], g["max_abs_residual"], "o-", label=name)

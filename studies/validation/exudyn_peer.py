@@ -36,8 +36,8 @@ VERBOSE = 0
 LOAD_SHIFT = 0.0   # Exudyn passes the step-end time to the pre-step function (measured: docs/validation.md)
 
 from tisolar.params import InstanceParams
-from tisolar.runner import simulate
-from tisolar.thermal import steady_curvature
+from tisolar.sim.runner import simulate
+from tisolar.sim.thermal import steady_curvature
 from tisolar.validation.peer_common import bistop, solver_settings
 
 
@@ -335,7 +335,7 @@ def main(argv=None):
         results.append(compare_clearance(out))
     if args.stats:
         results.append(clearance_statistics(out, args.members))
-    from tisolar.provenance import provenance
+    from tisolar.sim.provenance import provenance
     (out / "peer.json").write_text(json.dumps({"provenance": provenance(), "results": results}, indent=2,
                                               default=float))
     for r in results:

@@ -21,8 +21,8 @@ from pathlib import Path
 
 import pandas as pd
 
-from tisolar.files import write_csv
-from tisolar.life import run_life
+from tisolar.io.files import write_csv
+from tisolar.life.mission import run_life
 from tisolar.studyfile import load_study
 
 STUDY = Path(__file__).parents[1] / "wear_life.toml"

@@ -24,8 +24,8 @@ import numpy as np
 import pandas as pd
 
 from tisolar import preset
-from tisolar.files import write_csv
-from tisolar.runner import simulate
+from tisolar.io.files import write_csv
+from tisolar.sim.runner import simulate
 
 DETERMINISTIC = [(f"fixed h {h:g} s, Newton {tol:g}", {"integrator.adaptive": False, "integrator.dt": h,
                                                          "integrator.newton_tol": tol})

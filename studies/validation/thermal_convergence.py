@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from tisolar.thermal import steady_state
+from tisolar.sim.thermal import steady_state
 from tisolar.validation.ladder import t90, thermal_history, thermal_panel
 from tisolar.validation.references import thermal_column_reference
 

@@ -4,9 +4,9 @@ import math
 import numpy as np
 import pytest
 
-from tisolar.engine import get_engine
+from tisolar.sim.engine import get_engine
 from tisolar.params import preset
-from tisolar.runner import simulate
+from tisolar.sim.runner import simulate
 from tisolar.validation.ladder import case_batch_equivalence
 
 
@@ -85,7 +85,7 @@ def test_tip_deflection_is_relative_to_an_offset_hinge():
 def test_batch_beyond_the_capacity_is_streamed_in_chunks_with_the_same_results():
     # one compiled engine of capacity() slots serves every batch size: a larger batch runs
     # as consecutive chunks, and each instance's results are those it has in any batch
-    from tisolar.engine import capacity
+    from tisolar.sim.engine import capacity
     cap = capacity()
     n = cap + 6
     params = [preset("IJ-M", {"spring.preload_angle": 2.3 + 1e-4 * k}) for k in range(n)]
@@ -121,7 +121,7 @@ def test_every_kernel_parameter_reaches_its_struct_member_exactly():
     """Model.load writes all members in one kernel from an f64 table: each member, integer
     flags and enums included, equals the host encoding bit for bit, per instance, and the
     padding slots repeat the last instance."""
-    from tisolar.model import _INTEGER, KERNEL_PARAMS
+    from tisolar.sim.model import _INTEGER, KERNEL_PARAMS
     params = [preset("CJ-T-M", {"joint.clearance": 1e-4 * (1 + k), "joint.friction_coefficient": 0.1 + 0.01 * k})
               for k in range(3)] + [preset("III", {"integrator.linear_solver": "dense"})]
     eng = get_engine(params)

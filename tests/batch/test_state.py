@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 
 from tisolar import preset
-from tisolar.engine import get_engine
-from tisolar.enums import FailReason, Status
+from tisolar.sim.engine import get_engine
+from tisolar.sim.enums import FailReason, Status
 
 
 def _batch():
@@ -133,7 +133,7 @@ def test_a_non_finite_state_in_a_run_is_its_own_reason():
 
 
 def test_series_on_the_grid_and_envelopes_that_lose_no_peak():
-    from tisolar.runner import simulate
+    from tisolar.sim.runner import simulate
     params = [preset("CJ-M"), preset("IJ-M", {"latch.stiffness": 2e5})]
     fine = simulate(params, t_end=0.6, output_dt=0.05)
     coarse = simulate(params, t_end=0.6, output_dt=0.1)
@@ -167,7 +167,7 @@ def test_a_failed_instances_frame_is_of_its_state_not_of_its_last_attempt():
     """The frame of a failed instance is computed afresh from its last accepted state: its
     thermal curvature too, not the Workspace's loads of the step it last attempted (which the
     recorder used to read as they were)."""
-    from tisolar.dims import OUTPUT_NAMES
+    from tisolar.sim.dims import OUTPUT_NAMES
     p = preset("III", {"thermal.load": "prescribed", "thermal.sunrise_time": 0.0, "thermal.time_constant": 1.0})
     eng = get_engine([p])
     ig, st, ws = eng.integrator, eng.state, eng.workspace

@@ -5,8 +5,8 @@ import io
 import pandas as pd
 import pytest
 
-from tisolar.ensemble import EnsembleStudy, StudyError, run_ensemble
-from tisolar.files import read_parquet_metadata, write_parquet
+from tisolar.study.ensemble import EnsembleStudy, StudyError, run_ensemble
+from tisolar.io.files import read_parquet_metadata, write_parquet
 
 
 def _study(chunk: int, **kw) -> EnsembleStudy:
@@ -64,7 +64,7 @@ def test_checkpoints_carry_the_plan_not_the_table(finished):
     # the user's column is in the summary exactly as given, beside the parameter it sets
     assert res.summary["preload_angle"].tolist() == [2.0, 2.1, 2.2, 2.3, 2.4]
     # the columns a study file's maps are checked against are the columns a summary has
-    from tisolar.study_checks import study_summary_columns
+    from tisolar.study.checks import study_summary_columns
     assert set(res.summary.columns) == set(study_summary_columns(_study(2)))
 
 
@@ -94,7 +94,7 @@ def test_a_planted_link_is_never_followed(tmp_path):
 
 
 def test_a_planted_lock_link_is_refused(tmp_path):
-    from tisolar.outdir import OutDir, OutDirError
+    from tisolar.io.outdir import OutDir, OutDirError
     victim = tmp_path / "victim.txt"
     victim.write_text("not yours")
     out = tmp_path / "out"
@@ -106,10 +106,10 @@ def test_a_planted_lock_link_is_refused(tmp_path):
 
 
 def test_a_huge_study_is_refused_before_it_is_built(monkeypatch):
-    import tisolar.study
-    monkeypatch.setattr(tisolar.study, "instances_from_table",
+    import tisolar.study.spec
+    monkeypatch.setattr(tisolar.study.spec, "instances_from_table",
                         lambda *a, **k: pytest.fail("a refused study built its instances"))
-    from tisolar.limits import LimitError, Limits
+    from tisolar.sim.limits import LimitError, Limits
     table = pd.DataFrame({"preload_angle": [2.0] * 2_000_000})
     with pytest.raises(LimitError, match="2,000,000 instances"):
         run_ensemble(EnsembleStudy(params=table, base="IJ-M", t_end=1.0), progress=False)

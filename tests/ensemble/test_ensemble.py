@@ -11,10 +11,10 @@ import pandas as pd
 import pytest
 
 from tisolar.cli import main
-from tisolar.ensemble import EnsembleStudy, run_ensemble
-from tisolar.sampling import LogNormal, TruncNormal, Uniform, grid, latin_hypercube, monte_carlo
+from tisolar.study.ensemble import EnsembleStudy, run_ensemble
+from tisolar.study.sampling import LogNormal, TruncNormal, Uniform, grid, latin_hypercube, monte_carlo
 from tisolar.studyfile import StudyFileError, load_study
-from tisolar.tables import mc_statistics, stability_map, wilson_interval
+from tisolar.study.tables import mc_statistics, stability_map, wilson_interval
 
 ROOT = Path(__file__).parents[2]
 

@@ -18,12 +18,12 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-import tisolar.files
+import tisolar.io.files
 from tisolar import load
 from tisolar.cli import main
-from tisolar.ensemble import EnsembleStudy, StudyError, run_ensemble
-from tisolar.files import write_parquet
-from tisolar.manifest import Manifest, ResultError
+from tisolar.study.ensemble import EnsembleStudy, StudyError, run_ensemble
+from tisolar.io.files import write_parquet
+from tisolar.io.manifest import Manifest, ResultError
 
 ROOT = Path(__file__).parents[2]
 KINDS = ("summary", "timeseries", "wear")
@@ -178,12 +178,12 @@ def test_load_refuses_a_result_file_that_is_not_the_one_written(name, reference,
 
 def test_an_interrupted_merge_is_never_loaded_as_a_result(reference, tmp_path, monkeypatch):
     out = _copy(reference[0], tmp_path / "s")
-    import tisolar.study
+    import tisolar.study.spec
 
     def fail(self, out_dir):
         write_parquet(self.summary.iloc[:0], Path(out_dir) / "summary.parquet", self.metadata)
         raise KeyboardInterrupt
-    monkeypatch.setattr(tisolar.study.EnsembleResult, "save", fail)
+    monkeypatch.setattr(tisolar.study.spec.EnsembleResult, "save", fail)
     with pytest.raises(KeyboardInterrupt):
         run_ensemble(_study(), out_dir=out, resume=True, progress=False)
     monkeypatch.undo()
@@ -225,17 +225,17 @@ class _Fault(Exception):
 
 def _writes_of_a_study(tmp_path) -> int:
     count = []
-    tisolar.files._OBSERVERS.append(count.append)
+    tisolar.io.files._OBSERVERS.append(count.append)
     try:
         run_ensemble(_study(), out_dir=tmp_path / "count", progress=False)
     finally:
-        tisolar.files._OBSERVERS.remove(count.append)
+        tisolar.io.files._OBSERVERS.remove(count.append)
     return len(count)
 
 
 def _fail_at(monkeypatch, k: int, error):
     """Make the k-th atomic write (0-based) fail inside its write, after part of it is written."""
-    real = tisolar.files.write_atomic
+    real = tisolar.io.files.write_atomic
     seen = [0]
 
     def write_atomic(path, write):
@@ -248,7 +248,7 @@ def _fail_at(monkeypatch, k: int, error):
             return real(path, broken)
         seen[0] += 1
         return real(path, write)
-    monkeypatch.setattr(tisolar.files, "write_atomic", write_atomic)
+    monkeypatch.setattr(tisolar.io.files, "write_atomic", write_atomic)
 
 
 def test_a_fault_at_every_file_write_resumes_to_the_same_tables(reference, tmp_path, monkeypatch):
@@ -276,11 +276,11 @@ def test_disk_full_is_one_line_and_resume_continues(at, tmp_path, capsys, monkey
                      "preload_angle = [2.0, 2.1, 2.2]\n[mc]\ncolumns = ['max_abs_body_theta']\n")
     ref = tmp_path / "ref"
     written = []
-    tisolar.files._OBSERVERS.append(written.append)
+    tisolar.io.files._OBSERVERS.append(written.append)
     try:
         assert main(["ensemble", str(study), "--out", str(ref), "--quiet"]) == 0
     finally:
-        tisolar.files._OBSERVERS.remove(written.append)
+        tisolar.io.files._OBSERVERS.remove(written.append)
     capsys.readouterr()
     out = tmp_path / "out"
     pick = {"first chunk": lambda p: p.parent.name == "chunks", "merge": lambda p: p.name == "summary.parquet",
@@ -295,7 +295,7 @@ def test_disk_full_is_one_line_and_resume_continues(at, tmp_path, capsys, monkey
     assert len(lines) == 1 and lines[0].startswith("error: cannot write ") and "No space left on device" in lines[0]
     assert "--resume` continues" in lines[0]
     _no_temporaries(out)
-    from tisolar.outdir import OutDir
+    from tisolar.io.outdir import OutDir
     OutDir(out, "study").acquire().release()          # the lock was released
     assert main(["ensemble", str(study), "--out", str(out), "--quiet", "--resume"]) == 0
     pd.testing.assert_frame_equal(load(out).summary, load(ref).summary)
@@ -353,7 +353,7 @@ def _listener(banner: bytes):
 @pytest.mark.parametrize("banner", [b"", b"SSH-2.0-OpenSSH_9.6\r\n"], ids=["silent", "ssh-banner"])
 def test_a_listener_that_is_not_dask_is_refused_in_seconds(banner):
     pytest.importorskip("distributed")
-    from tisolar.scaleout import connect
+    from tisolar.study.scaleout import connect
     s, port = _listener(banner)
     t0 = time.perf_counter()
     with pytest.raises(ConnectionError, match="not a Dask scheduler"):
@@ -417,8 +417,8 @@ def test_instances_that_recorded_nothing_have_no_metrics(run_study, capsys):
 
 # -- life studies ---------------------------------------------------------------------------------
 def test_a_refused_life_resume_releases_its_folder(tmp_path):
-    from tisolar.life import LifeError, LifeSettings, run_life
-    from tisolar.outdir import OutDir
+    from tisolar.life.mission import LifeError, LifeSettings, run_life
+    from tisolar.io.outdir import OutDir
     out = tmp_path / "life"
     (out / "life").mkdir(parents=True)
     (out / "life" / "update_0001.npz").write_bytes(b"x")
@@ -432,8 +432,8 @@ def test_a_refused_life_resume_releases_its_folder(tmp_path):
 def test_a_life_study_survives_a_full_disk_and_a_damaged_update(tmp_path, monkeypatch):
     from test_life import _groove_cycle, _synthetic_study
 
-    from tisolar.files import WriteError
-    from tisolar.life import LifeSettings, run_life
+    from tisolar.io.files import WriteError
+    from tisolar.life.mission import LifeSettings, run_life
     settings = LifeSettings(cycles=5e6, max_update_fraction=0.02)
     ref = run_life(_synthetic_study(), settings, cycle=_groove_cycle([]), progress=False)
     out = tmp_path / "life"

@@ -8,8 +8,8 @@ import pandas as pd
 import pytest
 
 from tisolar.cli import main
-from tisolar.life import LifeError, LifeSettings, extrapolate_wear, run_life, smooth_profile
-from tisolar.study import EnsembleStudy
+from tisolar.life.mission import LifeError, LifeSettings, extrapolate_wear, run_life, smooth_profile
+from tisolar.study.spec import EnsembleStudy
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -34,7 +34,7 @@ def test_quick_life_study_end_to_end(tmp_path):
         assert len(g) >= 2                        # the mission needs more than one update
     assert s["life_wear_depth"].min() > 0
     # the cells' members are a grid (no random draws): a spread, not a confidence interval
-    from tisolar.tables import SPREAD_MEMBERS
+    from tisolar.study.tables import SPREAD_MEMBERS
     lm = pd.read_csv(out / "life_map.csv")
     assert (lm["interval"] == SPREAD_MEMBERS).all() and lm["life_wear_depth_ci_low"].isna().all()
     assert np.allclose(s["life_effective_clearance"], s["joint.clearance"] + s["life_contact_depth"])
@@ -145,14 +145,14 @@ def test_life_needs_clearance_joints_and_ensemble_refuses_life_studies(tmp_path,
 
 
 def test_curvature_limit_keeps_the_groove_within_the_pin():
-    from tisolar.life import curvature_excess, limit_curvature
+    from tisolar.life.mission import curvature_excess, limit_curvature
     ph = np.radians(np.arange(360) - 179.5)
     c = 2e-4
     narrow = 5e-6 * np.exp(-0.5 * (ph / np.radians(3)) ** 2)       # 3°-wide, 2.5 % of c: too curved
     assert curvature_excess(narrow, c, 0.5) > 0
     out, sigma = limit_curvature(narrow, c, 0.5)
     assert sigma > 0 and curvature_excess(out, c, 0.5) <= 0
-    from tisolar.life import smooth_profile as smooth
+    from tisolar.life.mission import smooth_profile as smooth
     assert curvature_excess(smooth(narrow, 0.99 * sigma), c, 0.5) > 0          # the least σ
     assert abs(out.sum() - narrow.sum()) <= 1e-12 * narrow.sum() and out.min() >= 0
     gentle = 1e-6 * (1 + np.cos(ph))                              # an eccentric wear, far within the pin

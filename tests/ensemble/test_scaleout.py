@@ -12,8 +12,8 @@ import time
 import pandas as pd
 import pytest
 
-from tisolar.ensemble import EnsembleStudy, run_ensemble
-from tisolar.sampling import grid
+from tisolar.study.ensemble import EnsembleStudy, run_ensemble
+from tisolar.study.sampling import grid
 
 distributed = pytest.importorskip("distributed")
 
@@ -97,6 +97,27 @@ def test_a_killed_worker_loses_no_instance(cluster, tmp_path):
     # and the re-run shards agree with a local run of the same study
     clean = run_ensemble(study, progress=False).summary
     pd.testing.assert_frame_equal(s, clean, check_exact=True)
+
+
+def test_a_stopping_rule_on_dask_keeps_the_shards_the_local_run_keeps(cluster, tmp_path):
+    """One executor seam: the rule is asked in shard order whatever order Dask finishes them in,
+    so both schedulers stop after the same shards and give the same rows."""
+    _, client = cluster
+    study = _study(4, 2, chunk=2, t_end=0.1, name="stop")
+    asked = []
+
+    def after_two_shards(summary):
+        asked.append(len(summary))
+        return len(summary) >= 4
+
+    local = run_ensemble(study, out_dir=tmp_path / "local", progress=False, stop=after_two_shards)
+    assert asked == [2, 4] and len(local.summary) == 4
+    asked.clear()
+    dask = run_ensemble(study, out_dir=tmp_path / "dask", progress=False, stop=after_two_shards,
+                        scheduler="dask", client=client)
+    assert asked == [2, 4]
+    pd.testing.assert_frame_equal(dask.summary, local.summary, check_exact=True)
+    assert dask.metadata["stopped_after_shards"] == 2 and dask.metadata["planned_instance_count"] == 8
 
 
 def test_scheduler_arguments_are_checked():

@@ -8,7 +8,7 @@ import pytest
 
 from tisolar import load
 from tisolar.cli import main
-from tisolar.files import read_parquet_metadata, read_parquet_units
+from tisolar.io.files import read_parquet_metadata, read_parquet_units
 from tisolar.studyfile import load_study
 
 ROOT = Path(__file__).parents[2]
@@ -114,7 +114,7 @@ def test_a_precision_target_stops_the_sample_where_the_interval_is_narrow_enough
     """[mc] target: the sample is a budget, run shard by shard until the mean's interval is
     within 1 % of it; the result holds the shards run, and a full run's first rows say that the
     rule was met there and not one shard earlier."""
-    from tisolar.statistics import mean_interval
+    from tisolar.study.statistics import mean_interval
     body = ("name = 'target'\nbase = 'IJ-M'\nt_end = 0.2\nchunk_size = 4\nseed = 3\n"
             "[sample]\nmethod = 'mc'\nn = 40\nnoise_replicates = 0\n"
             "[sample.dists.preload_angle]\ndist = 'uniform'\nlo = 2.0\nhi = 2.4\n"
@@ -158,8 +158,8 @@ def test_a_users_metric_is_computed_in_the_shard_with_its_unit(tmp_path):
     """A metric of the user's runs inside each shard on the instance's series (none kept) and
     lands in the summary with its unit; one that raises gives NaN there and a warning; a name
     the summary has is refused; a changed function is another study."""
-    from tisolar.ensemble import EnsembleStudy, run_ensemble
-    from tisolar.study import Metric, StudyError, StudyWarning
+    from tisolar.study.ensemble import EnsembleStudy, run_ensemble
+    from tisolar.study.spec import Metric, StudyError, StudyWarning
 
     def picky(series):
         if series["body_theta"].abs().max() > 0.0 and len(series) and series.attrs.get("never"):

@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 import taichi as ti
 
-from tisolar.kernels.ancf import ancf_element, ancf_element_energy, element_mass_pattern
+from tisolar.sim.kernels.ancf import ancf_element, ancf_element_energy, element_mass_pattern
 
 _e = ti.field(ti.f64, shape=8)
 _energy = ti.field(ti.f64, shape=2)

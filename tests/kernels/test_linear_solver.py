@@ -8,9 +8,9 @@ with ``numpy.linalg.solve`` on the same systems, and whole trajectories with eac
 import numpy as np
 import pytest
 
-from tisolar.engine import get_engine
+from tisolar.sim.engine import get_engine
 from tisolar.params import preset
-from tisolar.runner import simulate
+from tisolar.sim.runner import simulate
 
 
 def _structure_mask(n_elem: int) -> np.ndarray:

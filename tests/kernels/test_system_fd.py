@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from tisolar.engine import get_engine
+from tisolar.sim.engine import get_engine
 from tisolar.params import preset
 
 
@@ -46,7 +46,7 @@ def test_system_tangents_match_finite_differences(rng, latch_side):
     t = 12.0 if latch_side > 0 else 0.5   # thermal active / drive ramping
     eng.state.t.from_numpy(np.full(eng.dims.instance_count, t))
     out = eng.integrator.record()
-    from tisolar.dims import OUTPUT_NAMES
+    from tisolar.sim.dims import OUTPUT_NAMES
     phi = out[0, OUTPUT_NAMES.index("deploy_angle")]
     assert 0.5 < abs(math.degrees(phi) - 90) < 0.6          # inside the damping ramp
     assert out[0, OUTPUT_NAMES.index("latch_torque")] * latch_side < 0

@@ -7,7 +7,7 @@ import pytest
 import taichi as ti
 from scipy.integrate import quad
 
-from tisolar.kernels.wear import archard_deposit, strip_cumulative
+from tisolar.sim.kernels.wear import archard_deposit, strip_cumulative
 
 BINS = 360
 WIDTH = 2 * math.pi / BINS
@@ -15,7 +15,7 @@ WIDTH = 2 * math.pi / BINS
 
 @pytest.fixture(scope="module")
 def probe():
-    from tisolar import backend
+    from tisolar.sim import backend
     backend.init(backend.current_arch() or "cpu")
     wear = ti.field(ti.f64, shape=(1, BINS))
     prof = ti.field(ti.f64, shape=(1, BINS))
@@ -94,7 +94,7 @@ def test_a_run_wears_exactly_archards_volume():
     # CJ-T's light contacts (peaks of a few N: strips a bin or two wide, where the earlier
     # scheme deposited 2.7× the volume) and CJ-M's harder ones, on a new and a worn sleeve
     from tisolar.params import preset
-    from tisolar.runner import simulate
+    from tisolar.sim.runner import simulate
     params = [preset("CJ-T", {"thermal.sunrise_time": 0.0}), preset("CJ-M"), preset("CJ-M")]
     worn = np.zeros((3, BINS))
     worn[2] = 5e-6 * np.exp(-0.5 * ((np.arange(BINS) - 90) / 12.0) ** 2)
@@ -107,7 +107,7 @@ def test_a_run_wears_exactly_archards_volume():
 
 def test_the_ledger_observes_without_changing_the_run():
     from tisolar.params import preset
-    from tisolar.runner import simulate
+    from tisolar.sim.runner import simulate
     p = preset("CJ-T-M", {"thermal.sunrise_time": 0.0})
     on, off = simulate([p.replace({"metrics.energy_balance": True}), p], t_end=1.0, output_dt=0.1).summary.to_dict("records")
     for col in ("steps", "rejected_steps", "max_abs_contact_force", "max_wear_depth", "final_body_theta",

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 import taichi as ti
 
-from tisolar.kernels.worn import profile_value
+from tisolar.sim.kernels.worn import profile_value
 from tisolar.validation.wear_cases import (bin_centres, eccentric_profile, local_coordinates,
                                            worn_contact)
 
@@ -23,7 +23,7 @@ def _groove(bins=360, depth=20e-6, centre=0.9, width=0.15):
 
 @pytest.fixture(scope="module")
 def spline_probe():
-    from tisolar import backend
+    from tisolar.sim import backend
     backend.init(backend.current_arch() or "cpu")
     prof = ti.field(ti.f64, shape=(1, 360))
     out = ti.field(ti.f64, shape=(64, 3))

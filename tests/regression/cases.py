@@ -2,9 +2,13 @@
 paths a 1.5 s run of the presets would not (the sunrise flux inside the span, the dense
 reference solver, full Newton without Jacobian reuse).
 
-The golden table (``golden.parquet``) holds each case's summary and samples of its time
-series as this code produced them; ``update_golden.py`` regenerates it and ``REFERENCE``
-says from which commit and why. Tests never regenerate it.
+The golden tables hold what each case gives — its results (the summary's columns of
+:data:`tisolar.channels.TABLE`, no parameters: a case is named, its parameters are its preset
+and overrides here) and samples of its time series — as this code produced them, with the
+platform that produced them. On that platform the test asks for them bit for bit; on another
+(another CPU's instruction set, Taichi or NumPy) within each quantity's stated tolerance
+(``golden_tolerance.parquet``, measured by ``update_golden.py``). ``REFERENCE`` says from which
+commit and why; ``update_golden.py`` regenerates them and prints what moved. Tests never do.
 """
 from __future__ import annotations
 
@@ -72,11 +76,59 @@ REFERENCE = {
     # ledger off, the default).
     # Then: the cumulative channels impact_count and normal_work, and the parameter
     # thermal.coupling (issue 25): columns added, every other column unchanged bit for bit.
-    "commit": "wear volume kept, one contact law; energy ledger (issue 24)",
+    # 2026-12-17 (fourth session): the tables hold results and series only (no parameters), with the
+    # platform that made them and a tolerance per case and quantity for other platforms. Converted
+    # from the previous tables with every value unchanged; the code after the move into wings and the
+    # channel table reproduced the previous tables bit for bit. Then: `impacts` of a fixed or ideal
+    # joint is NaN (it was 0), like every other clearance result; nothing else moved.
+    "commit": "results only, tolerances per quantity; impacts NaN without a clearance joint",
     "date": "2026-12-17",
-    "why": "Archard's increment from the Winkler pressure of the LN law, its share per bin integrated so that the "
-           "volume is K_W/H·F_N·s for any strip; summary columns of the contact's work and the energy ledger",
+    "why": "a golden table that survives honest change: parameters by reference to the case, bit for bit on the "
+           "platform that made it, within measured tolerances elsewhere; impacts NaN where no clearance joint",
 }
+
+
+PERTURBATIONS = {
+    "body mass +4 ulp": {"body.mass": lambda v: v * (1 + 4 * 2.0 ** -52)},
+    "Newton tolerance / 2": {"integrator.newton_tol": lambda v: v / 2},
+}
+"""What another platform's arithmetic can do to a case, imitated on this one: a round-off-sized
+change of one input (the arithmetic order of another compiler perturbs every operation by that
+much), and a Newton iterate more or less (a perturbed residual may cross the tolerance one
+iteration earlier or later). Each quantity's tolerance is :data:`TOLERANCE_FACTOR` × the largest
+change either makes to it, per case, at least :data:`TOLERANCE_FLOOR` of its scale."""
+
+TOLERANCE_FACTOR = 10.0
+TOLERANCE_FLOOR = 1e-12
+"""Relative to the quantity's largest magnitude in the case (round-off itself)."""
+
+
+def platform_key() -> dict:
+    """What decides the arithmetic bit for bit: CPU architecture and the vector extensions LLVM
+    targets, the OS, Taichi and NumPy."""
+    import platform
+
+    import numpy as np
+    import taichi as ti
+    flags = set()
+    try:
+        for line in open("/proc/cpuinfo"):
+            if line.startswith("flags"):
+                flags = set(line.split(":", 1)[1].split())
+                break
+    except OSError:
+        pass
+    ext = [f for f in ("avx", "avx2", "fma", "avx512f", "avx512vl", "neon", "asimd") if f in flags]
+    return {"machine": platform.machine(), "system": platform.system(), "cpu_extensions": " ".join(ext),
+            "taichi": ".".join(map(str, ti.__version__)) if isinstance(ti.__version__, tuple) else str(ti.__version__),
+            "numpy": np.__version__}
+
+
+def golden_columns(table=None) -> tuple[list[str], list[str]]:
+    """The result columns and the series columns the golden tables hold, from the channel table."""
+    from tisolar.channels import TABLE
+    table = table or TABLE
+    return list(table.summary_columns), ["t"] + [c for c in table.series_names if c != "t"]
 
 
 def cases() -> dict[str, tuple[str, dict]]:
@@ -86,20 +138,33 @@ def cases() -> dict[str, tuple[str, dict]]:
     return out
 
 
-def run_cases():
-    """Run every case as one batch; return (summary, sampled time series) as the golden
-    table compares them."""
+def run_cases(perturb: dict | None = None):
+    """Run every case as one batch; return (results, sampled series), each with a ``case``
+    column first and the :func:`golden_columns`. ``perturb``: parameter → function of its value
+    (one of :data:`PERTURBATIONS`)."""
     import numpy as np
 
     from tisolar import preset
-    from tisolar.runner import simulate
+    from tisolar.sim.runner import simulate
     names = list(cases())
-    params = [preset(p, ov) for p, ov in cases().values()]
+    params = []
+    for p, ov in cases().values():
+        ov = dict(ov)
+        if perturb:
+            base = preset(p, ov)
+            for path, f in perturb.items():
+                sec, name = path.split(".")
+                ov[path] = f(getattr(getattr(base, sec), name))
+        params.append(preset(p, ov))
     res = simulate(params, t_end=T_END, output_dt=OUTPUT_DT, names=names)
-    summary = res.summary.copy()
+    result_cols, series_cols = golden_columns()
+    summary = res.summary[result_cols].copy()
+    summary.insert(0, "case", names)
     ts = res.timeseries.copy()
     k = ts.groupby("instance").cumcount()
     last = ts.groupby("instance")["t"].transform("max") == ts["t"]
     ts = ts[(k % SAMPLE_EVERY == 0) | last].reset_index(drop=True)
-    ts.insert(0, "case", np.array(names)[ts["instance"].to_numpy()])
-    return summary, ts
+    cases_of = np.array(names)[ts["instance"].to_numpy()]
+    ts = ts[series_cols].copy()
+    ts.insert(0, "case", cases_of)
+    return summary.reset_index(drop=True), ts

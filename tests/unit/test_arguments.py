@@ -10,10 +10,10 @@ import pytest
 
 from tisolar import instances_from_table, simulate
 from tisolar.arguments import ArgumentError
-from tisolar.ensemble import EnsembleStudy, StudyError, run_ensemble
+from tisolar.study.ensemble import EnsembleStudy, StudyError, run_ensemble
 from tisolar.params import ParamError
-from tisolar.statistics import convergence_table, mean_interval, quantile_interval, statistic, wilson_interval
-from tisolar.tables import group_stats, mc_statistics, stability_map
+from tisolar.study.statistics import convergence_table, mean_interval, quantile_interval, statistic, wilson_interval
+from tisolar.study.tables import group_stats, mc_statistics, stability_map
 
 
 @pytest.mark.parametrize("level", [0, 1, 1.5, -0.1, math.nan, True, "0.95"])
@@ -108,7 +108,7 @@ def test_numpy_scalars_are_numbers_and_a_yes_no_is_not():
     assert real(np.float32(0.5), "t_end") == 0.5 and count(np.int64(3), "n") == 3
     with pytest.raises(ArgumentError, match="t_end"):
         real(np.bool_(True), "t_end")
-    from tisolar.study_checks import check_study_settings
+    from tisolar.study.checks import check_study_settings
     check_study_settings(EnsembleStudy(params=pd.DataFrame({"preload_angle": [2.0]}), t_end=np.float32(1.0),
                                        output_dt=np.float64(0.1), chunk_size=np.int64(4)))
 

@@ -2,7 +2,7 @@
 import pytest
 import taichi as ti
 
-from tisolar import backend
+from tisolar.sim import backend
 
 
 def test_compile_mode_resolution(monkeypatch):
@@ -30,7 +30,7 @@ def _broken() -> ti.f64:
 
 
 def test_compile_errors_keep_their_source_excerpt():
-    # the front end reads each function's source through tisolar.backend's per-function
+    # the front end reads each function's source through tisolar.sim.backend's per-function
     # cache (pinned Taichi); the excerpt and its caret must be the same as without it
     from taichi.lang import kernel_impl
     assert hasattr(kernel_impl.getsourcelines, "cache_info") or ti.__version__ != (1, 7, 4)

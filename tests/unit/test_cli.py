@@ -5,7 +5,7 @@ import pandas as pd
 import pytest
 
 from tisolar.cli import main, parse_value
-from tisolar.files import read_parquet_metadata
+from tisolar.io.files import read_parquet_metadata
 
 
 def test_parse_value():

@@ -93,7 +93,7 @@ def test_nothing_inside_imports_the_package_top():
 
 def test_the_graph_sees_lazy_imports():
     g = import_graph()
-    assert "tisolar.runner" in g["tisolar.shard_run"]         # imported inside run_shard
+    assert "tisolar.sim.runner" in g["tisolar.study.shard_run"]         # imported inside run_shard
     assert "tisolar.params.instance" in g["tisolar.params.table"]
 
 
@@ -102,3 +102,48 @@ def test_no_module_is_a_god_module():
     sizes = {p.relative_to(PKG.parent).as_posix(): len(p.read_text().splitlines()) for p in PKG.rglob("*.py")}
     big = {k: v for k, v in sizes.items() if v > 420}
     assert not big, f"modules over 420 lines: {big}"
+
+
+WINGS = ("io", "sim", "study", "life")
+"""The wings from the bottom up: a module imports its own wing and the wings below it. Below them
+all sit the shared leaves (``tisolar.params``, ``channels``, ``_version``, ``arguments``, ``constants``, ``expr``);
+above them all the faces that assemble every kind of job (the CLI, ``loading``, ``studyfile``,
+``study_object``, ``faults``, ``paper``, ``validation`` and the package top)."""
+BASE = ("tisolar._version", "tisolar.arguments", "tisolar.channels", "tisolar.constants", "tisolar.expr", "tisolar.params")
+
+
+def _wing(mod: str):
+    """A module's rank: 0 for the shared leaves, 1… for the wings in order, None for the faces."""
+    if any(mod == b or mod.startswith(b + ".") for b in BASE):
+        return 0
+    parts = mod.split(".")
+    if len(parts) > 1 and parts[1] in WINGS:
+        return 1 + WINGS.index(parts[1])
+    return None
+
+
+def test_every_wing_imports_only_itself_and_the_wings_below():
+    g = import_graph()
+    wrong = []
+    for mod, deps in sorted(g.items()):
+        rank = _wing(mod)
+        if rank is None:
+            continue
+        for dep in sorted(deps):
+            r = _wing(dep)
+            if dep != "tisolar" and (r is None or r > rank):
+                wrong.append(f"{mod} → {dep}")
+    assert not wrong, "imports against the wings' order: " + "; ".join(wrong)
+
+
+def test_the_wing_check_sees_an_upward_import():
+    assert _wing("tisolar.sim.runner") > _wing("tisolar.io.files") > _wing("tisolar.params.table")
+    assert _wing("tisolar.cli") is None and _wing("tisolar.study.spec") < _wing("tisolar.life.mission")
+
+
+def test_no_flat_module_is_left_outside_a_wing():
+    """The package's top holds the faces and shared leaves only; the rest lives in a wing."""
+    faces = {"__init__", "_version", "arguments", "channels", "constants", "expr", "cli", "loading", "studyfile",
+             "study_object", "faults", "paper"}
+    flat = sorted(p.stem for p in PKG.glob("*.py") if p.stem not in faces)
+    assert not flat, f"modules outside a wing: {flat}"

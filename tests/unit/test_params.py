@@ -6,7 +6,7 @@ import pytest
 
 from tisolar.params import (InstanceParams, ParamError, instances_from_table, preset,
                             preset_names, section_properties)
-from tisolar.thermal import section_thermal_loads, steady_state
+from tisolar.sim.thermal import section_thermal_loads, steady_state
 
 
 def test_paper_defaults():
@@ -99,7 +99,7 @@ def test_kernel_parameters_are_declared_once():
     from the field; each choice maps onto its enum by name, in the declared order."""
     import dataclasses
 
-    from tisolar.kernel_params import DERIVED, ENUMS, PLAIN_PATHS, kernel_name, kernel_row, member_types
+    from tisolar.sim.kernel_params import DERIVED, ENUMS, PLAIN_PATHS, kernel_name, kernel_row, member_types
     from tisolar.params.sections import SECTION_TYPES
     types = member_types()
     assert list(types) == [kernel_name(p) for p in PLAIN_PATHS] + list(DERIVED)

@@ -5,7 +5,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-import tisolar.plotting as plotting
+import tisolar.io.plotting as plotting
 
 
 @pytest.fixture
@@ -50,7 +50,7 @@ def test_a_heat_map_of_a_narrow_range_stays_linear_and_marks_censored_members(ca
 
 
 def test_the_convergence_plot_shows_the_exceedance_probability(captured, tmp_path):
-    from tisolar.statistics import convergence_table
+    from tisolar.study.statistics import convergence_table
     rng = np.random.default_rng(0)
     s = pd.DataFrame({"instance": range(64), "status": "finished", "w": rng.lognormal(size=64)})
     tab = convergence_table(s, ["w"], exceed={"w": 2.0})

@@ -112,15 +112,15 @@ STUDY_CASES = [
 @pytest.fixture
 def no_simulation(monkeypatch):
     """Fail the test if anything reaches the engine or a sampler after a bad input."""
-    import tisolar.engine
+    import tisolar.sim.engine
     import tisolar.studyfile
 
     def forbidden(*a, **k):
         raise AssertionError("a refused input reached the simulation")
-    monkeypatch.setattr(tisolar.engine, "get_engine", forbidden)
-    import tisolar.sensitivity
+    monkeypatch.setattr(tisolar.sim.engine, "get_engine", forbidden)
+    import tisolar.study.sensitivity
     monkeypatch.setattr(tisolar.studyfile, "draw_sample", forbidden)
-    monkeypatch.setattr(tisolar.sensitivity, "saltelli_design", forbidden)
+    monkeypatch.setattr(tisolar.study.sensitivity, "saltelli_design", forbidden)
 
 
 def _refused(argv, tmp_path, capsys, match):
@@ -172,7 +172,7 @@ def test_output_folders_that_cannot_be_used(tmp_path, capsys, no_simulation):
 
 
 def test_a_run_is_refused_in_a_study_folder(tmp_path, capsys, no_simulation):
-    from tisolar.outdir import OutDir
+    from tisolar.io.outdir import OutDir
     study = tmp_path / "study"
     OutDir(study, "study", identity="abc").acquire(name="mc").release()
     (study / "summary.parquet").write_text("the study's table")
@@ -183,7 +183,7 @@ def test_a_run_is_refused_in_a_study_folder(tmp_path, capsys, no_simulation):
 def test_a_held_folder_is_refused_to_a_second_process(tmp_path):
     import subprocess
     import sys
-    from tisolar.outdir import OutDir
+    from tisolar.io.outdir import OutDir
     out = tmp_path / "busy"
     with OutDir(out, "run"):
         p = subprocess.run([sys.executable, "-m", "tisolar.cli", "run", "--t-end", "0.1", "--quiet", "--out", str(out)],
@@ -244,17 +244,17 @@ def test_simulate_refuses_what_it_cannot_run():
         simulate("III", t_end=1.0)
     with pytest.raises(ValueError, match="t_end"):
         simulate(preset("III"), t_end=float("nan"))
-    from tisolar.limits import LimitError
+    from tisolar.sim.limits import LimitError
     with pytest.raises(LimitError, match="GiB of memory"):
         simulate(preset("III"), t_end=1e9)
 
 
 def test_a_parameter_the_model_ignores_is_one_warning_line(tmp_path, capsys, monkeypatch):
-    import tisolar.ensemble
+    import tisolar.study.ensemble
 
     def stop(*a, **k):
         raise SystemExit(7)              # the warning comes before the run; nothing need run
-    monkeypatch.setattr(tisolar.ensemble, "run_ensemble", stop)
+    monkeypatch.setattr(tisolar.study.ensemble, "run_ensemble", stop)
     f = tmp_path / "s.toml"
     f.write_text("base = 'IJ-M'\n[overrides]\n'joint.friction_coefficient' = 0.3\n[grid]\npreload_angle = [2.0]\n")
     with pytest.raises(SystemExit):

@@ -1,4 +1,4 @@
-"""Correlated and discrete inputs (tisolar.sampling): a Gaussian copula imposed by Iman and
+"""Correlated and discrete inputs (tisolar.study.sampling): a Gaussian copula imposed by Iman and
 Conover's reordering reproduces the declared rank correlations and keeps every marginal exactly
 (a Latin hypercube stays one); a discrete law gives its values with their weights; bad
 declarations are named before anything runs."""
@@ -7,7 +7,7 @@ import pandas as pd
 import pytest
 from scipy import stats
 
-from tisolar.sampling import (Discrete, LogNormal, Normal, Uniform, copula_from_dict, distribution_from_dict,
+from tisolar.study.sampling import (Discrete, LogNormal, Normal, Uniform, copula_from_dict, distribution_from_dict,
                               sample)
 
 DISTS = {"c": Uniform(1e-4, 4e-4), "mu": Uniform(0.1, 0.2), "k": LogNormal(7.39e10, 0.1), "t": Normal(5.0, 1.0)}

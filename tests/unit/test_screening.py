@@ -1,4 +1,4 @@
-"""Morris screening (tisolar.screening on SALib): on functions whose elementary effects are
+"""Morris screening (tisolar.study.screening on SALib): on functions whose elementary effects are
 known, μ* and σ are the closed forms; the design maps the trajectories onto each input's own
 distribution; a failed run drops its trajectory; a study file runs it end to end."""
 import numpy as np
@@ -8,8 +8,8 @@ import pytest
 pytest.importorskip("SALib")
 
 from tisolar.arguments import ArgumentError  # noqa: E402
-from tisolar.sampling import Normal, Uniform  # noqa: E402
-from tisolar.screening import morris_design  # noqa: E402
+from tisolar.study.sampling import Normal, Uniform  # noqa: E402
+from tisolar.study.screening import morris_design  # noqa: E402
 
 D = {"a": Uniform(0.0, 1.0), "b": Uniform(0.0, 1.0), "c": Uniform(0.0, 1.0), "dummy": Uniform(0.0, 1.0)}
 

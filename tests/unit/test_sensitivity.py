@@ -7,8 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from tisolar.sampling import Uniform
-from tisolar.sensitivity import first_order_given_data, saltelli_design, sobol_indices
+from tisolar.study.sampling import Uniform
+from tisolar.study.sensitivity import first_order_given_data, saltelli_design, sobol_indices
 
 SALib = pytest.importorskip("SALib")
 

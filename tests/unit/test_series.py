@@ -1,4 +1,4 @@
-"""One layout for the series (tisolar.series): a run's wide table and a study's long one become
+"""One layout for the series (tisolar.io.series): a run's wide table and a study's long one become
 the same instance × frame Dataset, with units; the long table is its view back."""
 import numpy as np
 import pandas as pd
@@ -6,7 +6,7 @@ import pytest
 
 pytest.importorskip("xarray")
 
-from tisolar.series import as_dataset, long_table  # noqa: E402
+from tisolar.io.series import as_dataset, long_table  # noqa: E402
 
 
 def _wide():

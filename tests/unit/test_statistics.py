@@ -7,9 +7,9 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from tisolar.sampling import Uniform
-from tisolar.sensitivity import first_order_given_data, rank_correlations, saltelli_design, sobol_indices
-from tisolar.statistics import (convergence_counts, convergence_table, mean_interval, quantile_interval,
+from tisolar.study.sampling import Uniform
+from tisolar.study.sensitivity import first_order_given_data, rank_correlations, saltelli_design, sobol_indices
+from tisolar.study.statistics import (convergence_counts, convergence_table, mean_interval, quantile_interval,
                                 wilson_interval)
 
 
@@ -141,7 +141,7 @@ def test_convergence_table_narrows_with_n():
 def test_samplers_stratify_and_beat_plain_monte_carlo_on_discrepancy():
     from scipy.stats import qmc
 
-    from tisolar.sampling import SAMPLERS, sample
+    from tisolar.study.sampling import SAMPLERS, sample
     dists = {"a": Uniform(0, 1), "b": Uniform(0, 1), "c": Uniform(0, 1)}
     n = 128
     mc = sample("mc", dists, n, seed=1).to_numpy()
@@ -161,7 +161,7 @@ def test_samplers_stratify_and_beat_plain_monte_carlo_on_discrepancy():
 
 
 def test_scipy_distributions_by_name():
-    from tisolar.sampling import distribution_from_dict
+    from tisolar.study.sampling import distribution_from_dict
     d = distribution_from_dict("x", {"dist": "beta", "a": 2.0, "b": 5.0, "scale": 3.0})
     assert d.ppf(0.5) == pytest.approx(3.0 * 0.26444998329566, rel=1e-9)
     for spec, match in [({"dist": "betta"}, "continuous scipy.stats distribution"),
@@ -175,7 +175,7 @@ def test_scipy_distributions_by_name():
 def test_a_sampled_study_reports_first_order_indices(tmp_path):
     from types import SimpleNamespace
 
-    from tisolar.reductions import write_study_reductions
+    from tisolar.study.reductions import write_study_reductions
     rng = np.random.default_rng(3)
     s = pd.DataFrame({"a": rng.random(256), "b": rng.random(256), "status": "finished"})
     s["y"] = 3 * s["a"] ** 2 + 0.1 * s["b"]
@@ -193,8 +193,8 @@ def test_intervals_are_named_for_what_they_are():
     # members drawn at random get a confidence interval; members that are a fixed grid get
     # their spread and no interval (issue 25: the life maps' "t-intervals" over three fixed
     # restitution values were not confidence intervals)
-    from tisolar.life_reports import life_map
-    from tisolar.tables import SPREAD_MEMBERS, group_stats, stability_map
+    from tisolar.life.reports import life_map
+    from tisolar.study.tables import SPREAD_MEMBERS, group_stats, stability_map
     s = pd.DataFrame({"x": [1, 1, 1, 2, 2, 2], "y": [0, 0, 0, 0, 0, 0], "v": [1.0, 2.0, 4.0, 3.0, 3.5, 4.0],
                       "status": "finished", "settled": [True, False, True, True, True, False],
                       "life_status": "finished", "life_wear_depth": [1.0, 2.0, 4.0, 3.0, 3.5, 4.0]})

@@ -1,4 +1,4 @@
-"""The polynomial-chaos surrogate (tisolar.surrogate, OpenTURNS): Sobol indices from its
+"""The polynomial-chaos surrogate (tisolar.study.surrogate, OpenTURNS): Sobol indices from its
 coefficients equal the closed forms of functions the chaos can represent, across the marginals
 tisolar maps (uniform, normal, lognormal, a scipy law); noise goes to 1 − Q2, not into the
 indices; the intervals cover at about their level; bad arguments are named."""
@@ -9,8 +9,8 @@ import pytest
 pytest.importorskip("openturns")
 
 from tisolar.arguments import ArgumentError  # noqa: E402
-from tisolar.sampling import LogNormal, Normal, ScipyDistribution, Uniform, latin_hypercube  # noqa: E402
-from tisolar.surrogate import chaos_indices  # noqa: E402
+from tisolar.study.sampling import LogNormal, Normal, ScipyDistribution, Uniform, latin_hypercube  # noqa: E402
+from tisolar.study.surrogate import chaos_indices  # noqa: E402
 
 DISTS = {"a": Uniform(-1.0, 1.0), "b": Uniform(-1.0, 1.0), "c": Uniform(-1.0, 1.0)}
 
@@ -96,7 +96,7 @@ def test_a_study_file_surrogate_end_to_end(run_study):
 def test_kriging_gives_the_indices_of_an_output_a_chaos_cannot_follow():
     """An output that oscillates in one input (sin 3πa): a degree-≤4 chaos misses part of it,
     the Gaussian process follows it; its indices match the closed form within their intervals."""
-    from tisolar.surrogate import kriging_indices
+    from tisolar.study.surrogate import kriging_indices
     d = {"a": Uniform(0.0, 1.0), "b": Uniform(0.0, 1.0)}
     t = latin_hypercube(d, 120, seed=4)
     t["y"] = np.sin(3 * np.pi * t["a"]) + 0.3 * t["b"]

@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from tisolar.params import ParamError, preset
-from tisolar.runner import simulate
+from tisolar.sim.runner import simulate
 from tisolar.validation.contact_cases import CONTACT_CASES
 
 
@@ -34,7 +34,7 @@ def test_adaptive_steps_on_the_ladder_repeat_and_reuse_the_factors():
     # the controller's proposals are rounded down to dt·2^-k (integrator.step_ratio = 2): the
     # steps repeat, a repeated step reuses the factorised matrix, and a rounded-down step is
     # rejected less often; step_ratio = 1 is the continuous controller
-    from tisolar.engine import get_engine
+    from tisolar.sim.engine import get_engine
     members = [preset("CJ-M", {"joint.friction_coefficient": 0.15 * (1 + 1e-6 * k)}) for k in range(4)]
     ladder = members + [p.replace({"integrator.step_ratio": 1.0}) for p in members]
     eng = get_engine(ladder)

@@ -4,10 +4,10 @@ import math
 import numpy as np
 import pytest
 
-from tisolar.engine import get_engine
+from tisolar.sim.engine import get_engine
 from tisolar.params import preset
-from tisolar.runner import simulate
-from tisolar.thermal import steady_state
+from tisolar.sim.runner import simulate
+from tisolar.sim.thermal import steady_state
 from tisolar.validation.ladder import thermal_panel
 
 

@@ -20,7 +20,7 @@ class ParamError(ValueError):
 
 def param(default: Any, unit: str, doc: str, *, lo: float | None = None,
           hi: float | None = None, lo_open: bool = False, hi_open: bool = False,
-          choices: tuple | None = None):
+          choices: tuple | None = None, kernel: bool = False):
     """Declare one parameter.
 
     Args:
@@ -29,9 +29,11 @@ def param(default: Any, unit: str, doc: str, *, lo: float | None = None,
         doc: one-line description.
         lo, hi: inclusive bounds (exclusive with ``lo_open``/``hi_open``); ``None`` = unbounded.
         choices: allowed values for string/enum parameters.
+        kernel: the kernels read the field as it is (a member of ``Model.par``,
+            :data:`tisolar.sim.kernel_params.PLAIN_PATHS`).
     """
     meta = dict(unit=unit, doc=doc, lo=lo, hi=hi, lo_open=lo_open, hi_open=hi_open,
-                choices=choices)
+                choices=choices, kernel=kernel)
     return dataclasses.field(default=default, metadata=meta)
 
 

@@ -17,12 +17,12 @@ MODEL_COLUMN = "model"
 
 REPLICATE_COLUMN = "replicate_of"
 """Optional column: the row a noise-floor replicate repeats with its inputs moved far below
-any tolerance (:func:`tisolar.sensitivity.add_noise_replicates`), −1 for the design's own rows.
+any tolerance (:func:`tisolar.study.sensitivity.add_noise_replicates`), −1 for the design's own rows.
 Not a parameter; the summary keeps it, and the reductions leave replicates out of every
 statistic but the noise floor."""
 
 DESIGN_COLUMNS = ("_block", "_row")
-"""A Saltelli design's bookkeeping (:class:`tisolar.sensitivity.SaltelliDesign`): which matrix
+"""A Saltelli design's bookkeeping (:class:`tisolar.study.sensitivity.SaltelliDesign`): which matrix
 and row a run comes from. Not parameters: ``EnsembleStudy(params=design.table)`` runs it as it
 is, and the summary keeps them."""
 

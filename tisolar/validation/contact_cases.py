@@ -1,13 +1,13 @@
-"""Validation cases of the clearance joint (issue 4): contact law, static penetration,
+"""Validation cases of the clearance joint: contact law, static penetration,
 Archard wear, the zero-clearance limit and step convergence."""
 import math
 
 import numpy as np
 import taichi as ti
 
-from ..dims import Dims
-from ..kernels.contact import ln_normal_force
-from ..kernels.wear import archard_deposit, strip_half_angle
+from ..sim.dims import Dims
+from ..sim.kernels.contact import ln_normal_force
+from ..sim.kernels.wear import archard_deposit, strip_half_angle
 from .records import Record
 
 __all__ = ["CONTACT_CASES"]
@@ -18,7 +18,7 @@ _imp = _wear = _peak = _unworn = None   # probe fields, allocated after Taichi s
 def _ensure_fields():
     global _imp, _wear, _peak, _unworn
     if _imp is None:
-        from .. import backend
+        from ..sim import backend
         backend.init(backend.current_arch() or "cpu")
         _imp = ti.field(ti.f64, shape=4)
         _wear = ti.field(ti.f64, shape=(1, 360))
@@ -198,7 +198,7 @@ def _deposit_once(centre: ti.f64, half: ti.f64, fn: ti.f64, slip: ti.f64, kh: ti
 
 
 def case_pin_static(ctx):
-    from ..engine import get_engine
+    from ..sim.engine import get_engine
     from .instances import cantilever_params
     force = 1000.0
     p = cantilever_params(**{"joint.kind": "clearance", "tip_load.force_x": force})
@@ -222,7 +222,7 @@ def case_pin_static(ctx):
 
 def _cj_run(overrides, t_end, names=("CJ-M",)):
     from ..params import preset
-    from ..runner import simulate
+    from ..sim.runner import simulate
     return simulate([preset(nm, ov) for nm, ov in zip(names, overrides)], t_end=t_end, output_dt=0.01)
 
 
@@ -255,7 +255,7 @@ def case_clearance_dt_convergence(ctx):
     difference of two 24-member means has σ ≈ 12 %·√(2/24) ≈ 3.5 %, and the 10 % bound is ~3σ.
     """
     from ..params import preset
-    from ..runner import simulate
+    from ..sim.runner import simulate
     members = 24
     t_end = 5.0
     params = [preset("CJ-M", {"joint.friction_coefficient": 0.15 * (1 + 1e-6 * k), "integrator.dt": dt})

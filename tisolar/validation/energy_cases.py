@@ -1,6 +1,6 @@
-"""Validation of the energy ledger (issue 24): the clearance joint's energy balance
+"""Validation of the energy ledger: the clearance joint's energy balance
 E(t) − E(0) − ΣW(t) converges with the step at the integrator's order, with and without
-dissipation, and closes on the default (adaptive) runs (tisolar.system.energy)."""
+dissipation, and closes on the default (adaptive) runs (tisolar.sim.system.energy)."""
 
 import numpy as np
 
@@ -23,7 +23,7 @@ def energy_order_runs(cases: dict, t_end: float, steps=ORDER_STEPS):
     """Max |E − E(0) − ΣW| [J] over every step of each case (name → (preset, overrides)) at each
     fixed step h, from one batch: {name: array over steps}, and the summary."""
     from ..params import preset
-    from ..runner import simulate
+    from ..sim.runner import simulate
     base = {"metrics.energy_balance": True, "integrator.adaptive": False, "integrator.newton_tol": 1e-14}
     params = [preset(model, {**base, **over, "integrator.dt": h}) for model, over in cases.values() for h in steps]
     s = simulate(params, t_end=t_end, output_dt=0.01).summary
@@ -61,8 +61,8 @@ def case_energy_default(ctx):
     """On the default (adaptive) CJ-T-M run the ledger closes to a small fraction of the energy
     through it."""
     from ..params import preset
-    from ..runner import simulate
-    from ..dims import WORK_NAMES
+    from ..sim.runner import simulate
+    from ..sim.dims import WORK_NAMES
     p = preset("CJ-T-M", {"metrics.energy_balance": True, "thermal.sunrise_time": 0.0})
     s = simulate(p, t_end=20.0, output_dt=0.05).summary.iloc[0]
     throughput = sum(abs(s[w]) for w in WORK_NAMES[1:])

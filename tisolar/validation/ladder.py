@@ -1,4 +1,4 @@
-"""The validation ladder (DESIGN §4): each rung a named record with a stated reference.
+"""The validation ladder (docs/validation.md): each rung a named record with a stated reference.
 
 ``run_ladder(out_dir)`` writes ``validation.json`` (a list of records), ``report.md`` and
 plots. Every tolerance says why it is what it is (method order, mesh, step size).
@@ -13,10 +13,10 @@ from typing import Callable
 
 import numpy as np
 
-from ..dims import Dims
+from ..sim.dims import Dims
 from ..params import InstanceParams, preset
-from ..files import write_text
-from ..thermal import steady_curvature
+from ..io.files import write_text
+from ..sim.thermal import steady_curvature
 from .contact_cases import CONTACT_CASES
 from .energy_cases import ENERGY_CASES
 from .peer_clearance import PEER_CASES
@@ -30,7 +30,7 @@ __all__ = ["run_ladder", "CASES", "cantilever_params", "free_floating_params",
 
 
 def _tip_static(p: InstanceParams, *, load_steps=1, t_eval=0.0):
-    from ..engine import get_engine
+    from ..sim.engine import get_engine
     eng = get_engine([p])
     eng.integrator.initialize()
     eng.statics.static_solve(t_eval=t_eval, load_steps=load_steps, require=True)
@@ -71,7 +71,7 @@ def cantilever_modes(p: InstanceParams, count: int = 3) -> np.ndarray:
     """Lowest natural frequencies [rad/s] of the linearisation at the reference configuration."""
     from scipy.linalg import eigh, null_space
 
-    from ..engine import get_engine
+    from ..sim.engine import get_engine
     eng = get_engine([p])
     ig = eng.integrator
     ig.initialize()
@@ -118,7 +118,7 @@ def case_thermal_curvature_tip(ctx) -> list[Record]:
 
 def _free_floating_history(h: float, t_end: float, *, omega=0.02, load=40.0):
     """Release a pre-bent, spinning free spacecraft and sample its invariants."""
-    from ..engine import get_engine
+    from ..sim.engine import get_engine
     bent = free_floating_params(**{"body.fixed": True, "tip_load.force_y": load, "integrator.dt": h})
     eng = get_engine([bent])
     ig, st = eng.integrator, eng.state
@@ -178,7 +178,7 @@ def case_free_floating(ctx) -> list[Record]:
 
 
 def case_batch_equivalence(ctx) -> list[Record]:
-    from ..runner import simulate
+    from ..sim.runner import simulate
     probe = preset("IJ-T-M", {"spring.preload_angle": 0.7 * math.pi, "thermal.sunrise_time": 0.5})
     names = ["I", "II", "III", "IJ-T", "IJ-M", "IJ-T-M", "CJ-T", "CJ-M", "CJ-T-M"]
     batch = []
@@ -203,7 +203,7 @@ def case_batch_equivalence(ctx) -> list[Record]:
 
 def thermal_history(p: InstanceParams, times, dt: float):
     """ΔT (top − bottom face) of a flat, frozen panel's columns at ``times`` (thermal only)."""
-    from ..engine import get_engine
+    from ..sim.engine import get_engine
     eng = get_engine([p])
     eng.integrator.initialize()
     out = []
@@ -228,8 +228,8 @@ def thermal_panel(**overrides) -> InstanceParams:
 
 
 def case_thermal_steady(ctx) -> list[Record]:
-    from ..engine import get_engine
-    from ..thermal import section_thermal_loads, steady_state
+    from ..sim.engine import get_engine
+    from ..sim.thermal import section_thermal_loads, steady_state
     # backward Euler: Crank–Nicolson with 5 s steps leaves the stiff face modes ringing
     # (amplification → −1); the steady state itself does not depend on θ
     p = thermal_panel(**{"thermal.theta": 1.0})
@@ -249,7 +249,7 @@ def case_thermal_steady(ctx) -> list[Record]:
     exact = "linear elements are nodally exact for steady 1-D conduction with layer-wise constant k"
     return [
         Record("thermal_steady_dT", temp[-1] - temp[0], ss.delta_t, 1e-9, "K",
-               "closed-form radiation/conduction balance of the sandwich (tisolar.thermal.steady_state)",
+               "closed-form radiation/conduction balance of the sandwich (tisolar.sim.thermal.steady_state)",
                exact + "; the rest is the Newton tolerance 1e-10 K"),
         Record("thermal_steady_T_up", temp[-1], ss.t_up, 1e-12, "K", "same closed form", exact),
         Record("thermal_tip_deflection", tip_w, arc_tip(kappa, length * stretch)[1], 1e-6, "m",
@@ -263,7 +263,7 @@ def case_thermal_steady(ctx) -> list[Record]:
 
 
 def case_thermal_transient(ctx) -> list[Record]:
-    from ..thermal import steady_state
+    from ..sim.thermal import steady_state
     p = thermal_panel()
     times = np.round(np.arange(0.0, 120.0 + 1e-9, 0.25), 10)
     ours = thermal_history(p, times, 1e-3)
@@ -304,7 +304,7 @@ CASES.update(PEER_CASES)
 
 
 def _plots(ctx: dict, out: Path) -> list[str]:
-    from ..plotting import figure, save
+    from ..io.plotting import figure, save
     files = []
     if "free_floating" in ctx:
         ts, inv = ctx["free_floating"]

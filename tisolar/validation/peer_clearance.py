@@ -1,5 +1,5 @@
 """Peer case C: the clearance joint in Exudyn (an independent C++ multibody code), built from
-Exudyn's own items, against tisolar on the same instance (issue 24; docs/validation.md).
+Exudyn's own items, against tisolar on the same instance (docs/validation.md).
 
 Exudyn model (optional extra ``pip install -e ".[peer]"``; exudyn is imported lazily):
 
@@ -251,7 +251,7 @@ def run_exudyn_clearance(p, t_end: float, h: float, *, record_every: int = 1, ve
 
 def run_tisolar_clearance(params, t_end: float, h: float, *, output_dt: float | None = None):
     """tisolar on the same instances with fixed steps h: the result, outputs every step."""
-    from ..runner import simulate
+    from ..sim.runner import simulate
     params = params if isinstance(params, list) else [params]
     return simulate([q.replace({"integrator.dt": h}) for q in params], t_end=t_end, output_dt=output_dt or h)
 

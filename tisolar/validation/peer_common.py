@@ -24,7 +24,7 @@ def solver_settings(exu, p, t_end: float, h: float):
 
 
 def bistop(phi: float, phid: float, lat) -> float:
-    """Eqs (2)–(4), the reading of tisolar.kernels.mechanisms.bistop_torque, written again in
+    """Eqs (2)–(4), the reading of tisolar.sim.kernels.mechanisms.bistop_torque, written again in
     plain Python for the peer code's torque user functions [N·m]."""
     def step(x, x0, h0, x1, h1):
         if x <= x0:

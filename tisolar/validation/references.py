@@ -68,7 +68,7 @@ def thermal_column_reference(panel, thermal, times, *, face_elements: int = 4, c
     from scipy.integrate import solve_ivp
     from scipy.sparse import diags
 
-    from ..thermal import STEFAN_BOLTZMANN as SIG
+    from ..sim.thermal import STEFAN_BOLTZMANN as SIG
 
     layers = [(panel.face_thickness, panel.face_density * panel.face_specific_heat, panel.face_conductivity, face_elements),
               (panel.core_thickness, panel.core_density * panel.core_specific_heat, panel.core_conductivity, core_elements),

@@ -1,4 +1,4 @@
-"""Validation of the worn sleeve and of wear over a mission (issue 16): contact with a worn
+"""Validation of the worn sleeve and of wear over a mission: contact with a worn
 profile against geometry, Archard over cycles, extrapolation convergence, zero wear."""
 
 import math
@@ -6,9 +6,9 @@ import math
 import numpy as np
 import taichi as ti
 
-from ..kernels.contact import contact_force_local, contact_frame
-from ..kernels.wear import archard_deposit, strip_half_angle
-from ..kernels.worn import NO_START, profile_value
+from ..sim.kernels.contact import contact_force_local, contact_frame
+from ..sim.kernels.wear import archard_deposit, strip_half_angle
+from ..sim.kernels.worn import NO_START, profile_value
 from .records import Record
 
 __all__ = ["WEAR_CASES", "worn_contact", "MAX_PROBE_BINS"]
@@ -20,7 +20,7 @@ _prof = _xin = _out = None   # probe fields, allocated after Taichi starts
 def _ensure_fields():
     global _prof, _xin, _out
     if _prof is None:
-        from .. import backend
+        from ..sim import backend
         backend.init(backend.current_arch() or "cpu")
         _prof = ti.field(ti.f64, shape=(1, MAX_PROBE_BINS))
         _xin = ti.field(ti.f64, shape=14)
@@ -165,7 +165,7 @@ _geo = _dw = None
 def _ensure_cycle_fields(bins):
     global _geo, _dw
     if _geo is None or _geo.shape[1] != bins:
-        from .. import backend
+        from ..sim import backend
         backend.init(backend.current_arch() or "cpu")
         _geo = ti.field(ti.f64, shape=(1, bins))
         _dw = ti.field(ti.f64, shape=(1, bins))
@@ -196,7 +196,7 @@ def archard_rotating_load_depth(cycles, *, fn, slip, k_over_h, rs, length):
 def case_life_archard(ctx):
     """(a) Constant load and slip over N cycles: the life loop on a rotating-load duty cycle
     against Archard's closed form on the growing sleeve radius."""
-    from ..life import LifeSettings, extrapolate_wear
+    from ..life.mission import LifeSettings, extrapolate_wear
     bins, fn, slip = 360, 1.0, 0.05
     k_w, hard, rs, rp, length, k_c = 6e-4, 0.93e9, 0.0102, 0.01, 0.05, 7.39e10
     _ensure_cycle_fields(bins)
@@ -238,8 +238,8 @@ def case_life_archard(ctx):
 def _life_cj(beta, members, cycles, wear_coefficient=None, t_end=1.0):
     import pandas as pd
 
-    from ..life import LifeSettings, run_life
-    from ..study import EnsembleStudy
+    from ..life.mission import LifeSettings, run_life
+    from ..study.spec import EnsembleStudy
     table = pd.DataFrame({"joint.friction_coefficient": 0.15 * (1 + 1e-6 * np.arange(members))})
     over = {} if wear_coefficient is None else {"wear.wear_coefficient": wear_coefficient}
     study = EnsembleStudy(params=table, base="CJ-M", t_end=t_end, output_dt=0.05, overrides=over, name="life_record")
@@ -265,7 +265,7 @@ def case_life_zero_wear(ctx):
     """(c) A zero wear coefficient leaves the sleeve unworn: the life study's duty cycle is
     the unworn joint's run bit for bit."""
     from ..params import preset
-    from ..runner import simulate
+    from ..sim.runner import simulate
     res = _life_cj(0.01, 2, 1e6, wear_coefficient=0.0)
     plain = simulate([preset("CJ-M", {"wear.wear_coefficient": 0.0, "joint.friction_coefficient": 0.15 * (1 + 1e-6 * k)})
                       for k in range(2)], t_end=1.0, output_dt=0.05).summary

@@ -1,0 +1,61 @@
+"""The instance's linear solve of the Newton system: the structured bordered
+block-tridiagonal factorisation (kernels/linalg.py), whose factors stay in State.mat for
+reuse, or dense LU with partial pivoting as the reference."""
+import taichi as ti
+
+from ..enums import LinearSolver
+from ..kernels.linalg import bordered_tridiagonal_factor, bordered_tridiagonal_resolve, lu_solve_inplace
+from .part import Part
+
+__all__ = ["LinearSystem"]
+
+
+@ti.data_oriented
+class LinearSystem(Part):
+    # the State fields this part reads and writes (tests/unit/test_state_owners.py checks the code)
+    STATE_READS = ()
+    STATE_WRITES = ("mat", "pivots")
+
+    def __init__(self, model, state, ws):
+        super().__init__(model, state, ws)
+        d = self.dims
+        self.n_elem, self.nq, self.ns = d.elem_count, d.q_count, d.system_size
+
+    @ti.func
+    def structured(self, i):
+        return self.model.par[i].integrator_linear_solver == LinearSolver.STRUCTURED
+
+    @ti.func
+    def factor(self, i):
+        """Dense LU: solves mat[i] x = rhs[i] (x → rhs[i]) as it factorises; structured:
+        factorises mat[i] in place for :meth:`resolve`. Returns 1 if singular."""
+        bad = 0
+        if self.model.par[i].integrator_linear_solver == LinearSolver.DENSE:
+            bad = lu_solve_inplace(self.state.mat, self.ws.rhs, i, self.ns)
+        else:
+            bad = bordered_tridiagonal_factor(self.state.mat, self.state.pivots, i, self.n_elem, self.nq)
+        return bad
+
+    @ti.func
+    def resolve(self, i):
+        """rhs[i] ← mat[i]⁻¹ rhs[i] with the stored structured factors."""
+        bordered_tridiagonal_resolve(self.state.mat, self.ws.rhs, self.state.pivots, i, self.n_elem, self.nq)
+
+    @ti.func
+    def solve(self, i):
+        """mat[i] x = rhs[i], x → rhs[i], by the instance's linear solver; 1 if singular.
+        The structured solver leaves its factors in mat[i] (see GeneralizedAlpha.newton_step)."""
+        bad = self.factor(i)
+        if bad == 0 and self.model.par[i].integrator_linear_solver == LinearSolver.STRUCTURED:
+            self.resolve(i)
+        return bad
+
+    @ti.func
+    def rhs_finite(self, i):
+        """1 if the assembled right-hand side holds no NaN or Inf (a non-finite state gives one)."""
+        ok = 1
+        for r in range(self.ns):
+            # ti.math.isnan, not v != v: Taichi's simplifier folds a self-comparison to False
+            if ti.math.isnan(self.ws.rhs[i, r]) or ti.math.isinf(self.ws.rhs[i, r]):
+                ok = 0
+        return ok

@@ -1,0 +1,82 @@
+"""Every place tisolar works around Taichi, in one table; the patches and helpers are here.
+
+All were measured on the pinned Taichi 1.7.4 (LLVM 15) on a 2-core x86-64 machine; the
+patches of Taichi's own code check that version and do nothing on another. None changes a
+floating-point result (the golden tables hold bit for bit with and without them).
+
+| what | where | why | Taichi | justified by |
+|---|---|---|---|---|
+| source excerpts not re-wrapped (`_plain_source_excerpts`) | here, at `backend.init` | the front end wraps a caret excerpt for every AST node it transforms: 18 % of a warm start | 1.7.4 only | `benchmarks/compile_time.py` (warm rows), docs/performance.md "The warm start" |
+| `ti.func` source lines cached (`_cached_function_sources`) | here, at `backend.init` | the front end re-reads a function's source at every inlined call: ~6 % of a warm start | 1.7.4 only | `benchmarks/compile_time.py` (warm rows) |
+| virtual loop indices per instance (`instance_spread`) | here; the instance loops of `integrator.py` and `system/recorder.py` | the CPU range-for gives each thread a block of ≥ 512 iterations: a small batch left threads idle | 1.7 CPU backend | `benchmarks/throughput.py` (small batches), docs/performance.md |
+| compile mode `fast` = `advanced_optimization=False` | `backend.init`, `backend.COMPILE_MODES` | the advanced IR passes are quadratic in the stepping kernel's size: 588 s → 117 s cold | 1.7.4 | `benchmarks/compile_time.py --modes fast,optimized` |
+| one kernel loads every parameter member, unrolled in groups of 16 | `model.Model._load_par` | `StructField.from_numpy` launches a template kernel per member (87), each through the front end on every start; Taichi warns on a static loop over 32 | 1.7.4 | `benchmarks/compile_time.py` (warm rows) |
+| runtime (not `ti.static`) loops over Gauss points and the 8 × 8 element blocks | `kernels/ancf.py`, `system/assembly.py` | unrolling multiplies the compile time of every kernel that assembles (×5 for the Gauss loop, > ×2 for the blocks) | 1.7.4 | `benchmarks/compile_time.py` |
+| outputs written straight into ndarrays of the active rows | `system/recorder.py` (`_record_segment`, `_record`, `_invariants`) | copying a capacity-sized field at every output time cost ~0.5 ms, more than a step of a small batch | 1.7.4 | `benchmarks/throughput.py` |
+"""
+from __future__ import annotations
+
+__all__ = ["patch_front_end", "instance_spread"]
+
+
+def patch_front_end() -> None:
+    """The two front-end patches of the table, before Taichi compiles anything."""
+    _plain_source_excerpts()
+    _cached_function_sources()
+
+
+def _plain_source_excerpts() -> None:
+    """Taichi's front end formats a source excerpt with a caret line for *every* AST node it
+    transforms (kept in case an error is raised there), wrapping each line with
+    ``textwrap.TextWrapper``: 18 % of a warm start (docs/performance.md). The excerpts stay
+    the same, unwrapped; only for the pinned Taichi whose module layout this was measured on."""
+    import taichi as ti
+    if ti.__version__ != (1, 7, 4):
+        return
+    from textwrap import TextWrapper
+
+    from taichi.lang.ast import ast_transformer_utils as utils
+
+    class _Unwrapped:
+        def __init__(self, *args, **kwargs):
+            pass
+
+        def wrap(self, text):
+            text = text.rstrip()
+            return [text] if text.strip() else []
+
+    if utils.TextWrapper is TextWrapper:
+        utils.TextWrapper = _Unwrapped
+
+
+def _cached_function_sources() -> None:
+    """Taichi's front end reads a ``ti.func``'s source lines (``inspect.getsourcelines``)
+    again at every call site it inlines, ~6 % of a warm start (docs/performance.md); the
+    source of a function does not change within a process, so the lines are cached per
+    function (the returned list is only read). Only for the pinned Taichi."""
+    import functools
+
+    import taichi as ti
+    if ti.__version__ != (1, 7, 4):
+        return
+    from taichi.lang import kernel_impl
+    if not hasattr(kernel_impl.getsourcelines, "cache_info"):
+        kernel_impl.getsourcelines = functools.lru_cache(maxsize=None)(kernel_impl.getsourcelines)
+
+
+def instance_spread(n_active: int) -> int:
+    """Virtual loop indices per instance for the kernels that loop over instances.
+
+    Taichi 1.7's CPU range-for gives each thread one contiguous block of at least 512
+    iterations (MakeCPUMultithreadedRangeFor), so a loop over fewer than 512 × threads
+    instances would leave threads idle; such a kernel loops over ``n_active × spread``
+    indices and runs instance ``j // spread`` where ``j % spread == 0``. The spread is the
+    least that gives every thread a block: a fixed 512 made a launch with nothing to do cost
+    0.2 ms, a tenth of a segment of the ideal-joint spacecraft at h = 8 ms
+    (docs/performance.md). 1 off the CPU."""
+    import taichi as ti
+    from taichi.lang import impl
+    if impl.current_cfg().arch not in (ti.x64, ti.arm64):
+        return 1
+    threads = max(1, int(impl.current_cfg().cpu_max_num_threads))
+    return max(1, -(-512 * threads // max(int(n_active), 1)))
