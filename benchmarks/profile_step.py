@@ -28,7 +28,7 @@ def main(argv=None):
     from tisolar.sim.engine import get_engine
     from tisolar.sim.integrator import MODE_STEP
     from tisolar.sim.kernels.linalg import bordered_tridiagonal_factor, bordered_tridiagonal_resolve, lu_solve_inplace
-    from tisolar.params import preset
+    from tisolar import preset
     n = args.n
     params = [preset(args.model, {"thermal.sunrise_time": 0.03 * (k % 10),
                                   "spring.preload_angle": (0.7 + 0.1 * (k % 7) / 7) * math.pi}) for k in range(n)]

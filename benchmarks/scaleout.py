@@ -21,7 +21,7 @@ import pandas as pd
 
 
 def _study(n: int, chunk: int, t_end: float, base: str, name: str):
-    from tisolar.study.ensemble import EnsembleStudy
+    from tisolar import EnsembleStudy
     rng = np.random.default_rng(7)
     table = pd.DataFrame({"preload_angle": rng.uniform(0.7 * math.pi, 0.8 * math.pi, n),
                           "thermal.sunrise_time": rng.uniform(0.0, 1.0, n)})
@@ -38,7 +38,7 @@ def main(argv=None):
     args = ap.parse_args(argv)
     import distributed
 
-    from tisolar.study.ensemble import run_ensemble
+    from tisolar import run_ensemble
     study = _study(args.instances, args.chunk, args.t_end, args.base, "scaleout")
     warm = _study(2, 2, 0.01, args.base, "warm-up")
     rows, summaries = [], {}

@@ -74,7 +74,7 @@ def field_bytes(obj) -> int:
 
 
 def _params(model: str, n: int, over: dict | None = None):
-    from tisolar.params import preset
+    from tisolar import preset
     # varied preload and sunrise time, as in the issue's ensemble
     return [preset(model, {"thermal.sunrise_time": 0.03 * (k % 10),
                            "spring.preload_angle": (0.7 + 0.1 * (k % 7) / 7) * math.pi, **(over or {})})
@@ -237,7 +237,7 @@ def main(argv=None):
 
 def _monte_carlo(path: str, n: int, t_end: float, arch: str):
     """Section 5: a study's members shard by shard as ``tisolar ensemble`` runs them."""
-    from tisolar.sim.runner import simulate
+    from tisolar import simulate
     from tisolar.studyfile import load_study
     study = load_study(path, n=n or None).study
     t_end = t_end or study.t_end

@@ -58,7 +58,7 @@ def main(argv=None):
     ap.add_argument("--steps", default="1e-3,2e-3,4e-3,8e-3", help="step sizes each code runs at [s]")
     args = ap.parse_args(argv)
     import exudyn_peer as peer
-    from tisolar.sim.runner import simulate
+    from tisolar import simulate
     t_sim, cores = args.t_sim, os.cpu_count() or 1
     steps = [float(x) for x in args.steps.split(",")]
     sunrise = [0.2 + 0.8 * k / max(args.exudyn_n - 1, 1) for k in range(args.exudyn_n)]

@@ -39,7 +39,7 @@ import pandas as pd
 from tisolar.io.files import write_csv
 from tisolar.paper import ALL_MODELS, CLAIM_RATIOS, claim_ratios, claims_table, model_params
 from tisolar.io.results import SimulationResult
-from tisolar.sim.runner import simulate
+from tisolar import simulate
 from tisolar.study.sampling import Uniform, sample
 
 READINGS = {

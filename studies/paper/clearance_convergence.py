@@ -10,8 +10,7 @@ Command:
 """
 import numpy as np
 
-from tisolar.params import preset
-from tisolar.sim.runner import simulate
+from tisolar import preset, simulate
 
 
 def main(members=12, t_end=5.0):

@@ -14,8 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from tisolar.params import preset
-from tisolar.sim.runner import simulate
+from tisolar import preset, simulate
 
 
 def main(argv=None):

@@ -8,8 +8,7 @@ the wear converge; the peak of a rattling impact sequence does not (it is chaoti
 Command:
     python studies/validation/clearance_step_scan.py
 """
-from tisolar.params import preset
-from tisolar.sim.runner import simulate
+from tisolar import preset, simulate
 
 CASES = [(1e-3, 1e-8), (5e-4, 1e-8), (1e-3, 1e-9), (5e-4, 1e-9), (1e-3, 1e-10)]
 

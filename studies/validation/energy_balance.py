@@ -23,9 +23,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from tisolar import preset
+from tisolar import preset, simulate
 from tisolar.io.files import write_csv
-from tisolar.sim.runner import simulate
 from tisolar.validation.energy_cases import CONSERVATIVE, energy_order_runs
 
 STEPS = (1e-4, 5e-5, 2.5e-5, 1.25e-5, 6.25e-6)

@@ -35,8 +35,7 @@ import numpy as np
 VERBOSE = 0
 LOAD_SHIFT = 0.0   # Exudyn passes the step-end time to the pre-step function (measured: docs/validation.md)
 
-from tisolar.params import InstanceParams
-from tisolar.sim.runner import simulate
+from tisolar import InstanceParams, simulate
 from tisolar.sim.thermal import steady_curvature
 from tisolar.validation.peer_common import bistop, solver_settings
 

@@ -26,9 +26,8 @@ import numpy as np
 import pandas as pd
 from scipy import stats
 
-from tisolar import preset
+from tisolar import preset, simulate
 from tisolar.io.files import write_csv
-from tisolar.sim.runner import simulate
 
 VARIANTS = {"base": {}, "16 elements": {"panel.elem_count": 16}, "error_tol / 4": {"integrator.error_tol": 2.5e-9}}
 MODELS = ("CJ-T-M", "CJ-M")

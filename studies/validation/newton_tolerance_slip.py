@@ -23,9 +23,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from tisolar import preset
+from tisolar import preset, simulate
 from tisolar.io.files import write_csv
-from tisolar.sim.runner import simulate
 
 DETERMINISTIC = [(f"fixed h {h:g} s, Newton {tol:g}", {"integrator.adaptive": False, "integrator.dt": h,
                                                          "integrator.newton_tol": tol})

@@ -133,7 +133,7 @@ def test_a_non_finite_state_in_a_run_is_its_own_reason():
 
 
 def test_series_on_the_grid_and_envelopes_that_lose_no_peak():
-    from tisolar.sim.runner import simulate
+    from tisolar import simulate
     params = [preset("CJ-M"), preset("IJ-M", {"latch.stiffness": 2e5})]
     fine = simulate(params, t_end=0.6, output_dt=0.05)
     coarse = simulate(params, t_end=0.6, output_dt=0.1)

@@ -11,7 +11,7 @@ import pandas as pd
 import pytest
 
 from tisolar.cli import main
-from tisolar.study.ensemble import EnsembleStudy, run_ensemble
+from tisolar import EnsembleStudy, run_ensemble
 from tisolar.study.sampling import LogNormal, TruncNormal, Uniform, grid, latin_hypercube, monte_carlo
 from tisolar.studyfile import StudyFileError, load_study
 from tisolar.study.tables import mc_statistics, stability_map, wilson_interval

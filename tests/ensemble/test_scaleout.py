@@ -12,7 +12,7 @@ import time
 import pandas as pd
 import pytest
 
-from tisolar.study.ensemble import EnsembleStudy, run_ensemble
+from tisolar import EnsembleStudy, run_ensemble
 from tisolar.study.sampling import grid
 
 distributed = pytest.importorskip("distributed")

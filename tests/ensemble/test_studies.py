@@ -158,7 +158,7 @@ def test_a_users_metric_is_computed_in_the_shard_with_its_unit(tmp_path):
     """A metric of the user's runs inside each shard on the instance's series (none kept) and
     lands in the summary with its unit; one that raises gives NaN there and a warning; a name
     the summary has is refused; a changed function is another study."""
-    from tisolar.study.ensemble import EnsembleStudy, run_ensemble
+    from tisolar import EnsembleStudy, run_ensemble
     from tisolar.study.spec import Metric, StudyError, StudyWarning
 
     def picky(series):

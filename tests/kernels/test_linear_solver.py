@@ -9,8 +9,7 @@ import numpy as np
 import pytest
 
 from tisolar.sim.engine import get_engine
-from tisolar.params import preset
-from tisolar.sim.runner import simulate
+from tisolar import preset, simulate
 
 
 def _structure_mask(n_elem: int) -> np.ndarray:

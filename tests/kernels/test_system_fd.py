@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from tisolar.sim.engine import get_engine
-from tisolar.params import preset
+from tisolar import preset
 
 
 def _perturbed_state(eng, rng, n_active, latch_side):

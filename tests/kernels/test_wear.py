@@ -93,8 +93,8 @@ def test_deposit_on_a_worn_sleeve_spreads_over_its_local_radius(probe):
 def test_a_run_wears_exactly_archards_volume():
     # CJ-T's light contacts (peaks of a few N: strips a bin or two wide, where the earlier
     # scheme deposited 2.7× the volume) and CJ-M's harder ones, on a new and a worn sleeve
-    from tisolar.params import preset
-    from tisolar.sim.runner import simulate
+    from tisolar import preset
+    from tisolar import simulate
     params = [preset("CJ-T", {"thermal.sunrise_time": 0.0}), preset("CJ-M"), preset("CJ-M")]
     worn = np.zeros((3, BINS))
     worn[2] = 5e-6 * np.exp(-0.5 * ((np.arange(BINS) - 90) / 12.0) ** 2)
@@ -106,8 +106,8 @@ def test_a_run_wears_exactly_archards_volume():
 
 
 def test_the_ledger_observes_without_changing_the_run():
-    from tisolar.params import preset
-    from tisolar.sim.runner import simulate
+    from tisolar import preset
+    from tisolar import simulate
     p = preset("CJ-T-M", {"thermal.sunrise_time": 0.0})
     on, off = simulate([p.replace({"metrics.energy_balance": True}), p], t_end=1.0, output_dt=0.1).summary.to_dict("records")
     for col in ("steps", "rejected_steps", "max_abs_contact_force", "max_wear_depth", "final_body_theta",

@@ -12,7 +12,7 @@ commit and why; ``update_golden.py`` regenerates them and prints what moved. Tes
 """
 from __future__ import annotations
 
-from tisolar.params import preset_names
+from tisolar import preset_names
 
 T_END = 1.5
 """Simulated span of every case [s]: the manoeuvre's force acts from 0 to 1.2 s."""
@@ -145,7 +145,7 @@ def run_cases(perturb: dict | None = None):
     import numpy as np
 
     from tisolar import preset
-    from tisolar.sim.runner import simulate
+    from tisolar import simulate
     names = list(cases())
     params = []
     for p, ov in cases().values():

@@ -8,10 +8,9 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from tisolar import instances_from_table, simulate
+from tisolar import ParamError, instances_from_table, simulate
 from tisolar.arguments import ArgumentError
 from tisolar.study.ensemble import EnsembleStudy, StudyError, run_ensemble
-from tisolar.params import ParamError
 from tisolar.study.statistics import convergence_table, mean_interval, quantile_interval, statistic, wilson_interval
 from tisolar.study.tables import group_stats, mc_statistics, stability_map
 

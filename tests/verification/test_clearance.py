@@ -2,8 +2,7 @@
 import numpy as np
 import pytest
 
-from tisolar.params import ParamError, preset
-from tisolar.sim.runner import simulate
+from tisolar import ParamError, preset, simulate
 from tisolar.validation.contact_cases import CONTACT_CASES
 
 

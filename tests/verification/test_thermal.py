@@ -5,8 +5,7 @@ import numpy as np
 import pytest
 
 from tisolar.sim.engine import get_engine
-from tisolar.params import preset
-from tisolar.sim.runner import simulate
+from tisolar import preset, simulate
 from tisolar.sim.thermal import steady_state
 from tisolar.validation.ladder import thermal_panel
 

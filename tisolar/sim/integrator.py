@@ -35,7 +35,6 @@ from .system.joint import MODE_INIT, MODE_STEP, Joint
 from .system.linear import LinearSystem
 from .system.recorder import Recorder
 from .system.thermal_column import ThermalColumns
-from .system.values import StepFactors
 from .workspace import Workspace
 
 __all__ = ["GeneralizedAlpha", "MODE_STEP", "MODE_INIT"]
@@ -100,7 +99,7 @@ class GeneralizedAlpha:
         """q̈ and λ that satisfy the equations of motion and Φ̈ = 0 at the current state."""
         for i in range(n_active):
             self.thermal.element_loads(i, self.state.t[i])
-            self.assembly.assemble(i, self.state.t[i], StepFactors(cm=1.0, cc=0.0, ck=0.0, s=1.0, load=1.0), MODE_INIT)
+            self.assembly.assemble(i, self.state.t[i], cm=1.0, cc=0.0, ck=0.0, s=1.0, load_factor=1.0, mode=MODE_INIT)
             bad = self.linear.solve(i)
             if bad != 0:
                 self.state.status[i] = Status.FAILED
@@ -164,7 +163,8 @@ class GeneralizedAlpha:
         while it < max_iter and ok == 0:
             bad = 0
             # one call site with a runtime flag: Taichi inlines every call of assemble
-            self.assembly.assemble(i, t1, StepFactors(cm=cm, cc=h * ga, ck=s, s=s, load=1.0), MODE_STEP, 1 - reuse)
+            self.assembly.assemble(i, t1, cm=cm, cc=h * ga, ck=s, s=s, load_factor=1.0, mode=MODE_STEP,
+                                   with_matrix=1 - reuse)
             finite = self.linear.rhs_finite(i)
             if finite == 0:
                 bad = 1

@@ -7,7 +7,6 @@ import taichi as ti
 
 from .enums import FailReason, Status
 from .system.joint import MODE_STEP
-from .system.values import StepFactors
 
 __all__ = ["Statics"]
 
@@ -40,7 +39,8 @@ class Statics:
                 it = 0
                 done = 0
                 while it < max_iter and done == 0:
-                    self.integrator.assembly.assemble(i, t_eval, StepFactors(cm=0.0, cc=0.0, ck=1.0, s=1.0, load=lf), MODE_STEP)
+                    self.integrator.assembly.assemble(i, t_eval, cm=0.0, cc=0.0, ck=1.0, s=1.0, load_factor=lf,
+                                                      mode=MODE_STEP)
                     finite = self.integrator.linear.rhs_finite(i)
                     bad = 0
                     if finite == 1:
@@ -99,7 +99,7 @@ class Statics:
         for i in range(n_active):
             self.integrator.assembly.zero_matrix(i, 1)
             self.integrator.thermal.element_loads(i, t)
-            self.integrator.assembly.assemble(i, t, StepFactors(cm=cm, cc=cc, ck=ck, s=s, load=1.0), MODE_STEP)
+            self.integrator.assembly.assemble(i, t, cm=cm, cc=cc, ck=ck, s=s, load_factor=1.0, mode=MODE_STEP)
 
     @ti.kernel
     def _solve_all(self, n_active: ti.i32, out_bad: ti.types.ndarray()):

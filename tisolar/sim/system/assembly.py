@@ -49,9 +49,8 @@ class Assembly(Part):
                         mat[i, r0 - 4 + c, r0 + r] = 0.0
 
     @ti.func
-    def body_inertia(self, i, fac, with_matrix):
+    def body_inertia(self, i, cm, s, with_matrix):
         """diag(m, m, J) q̈ of the rigid body."""
-        cm, s = fac.cm, fac.s
         p = self.model.par[i]
         for j in ti.static(range(3)):
             mj = p.body_mass if j < 2 else p.body_inertia
@@ -60,10 +59,9 @@ class Assembly(Part):
             self.ws.rhs[i, j] += s * mj * self.state.acc[i, j]
 
     @ti.func
-    def panel(self, i, fac, with_matrix):
+    def panel(self, i, cm, ck, s, load_factor, with_matrix):
         """Consistent mass and elastic + thermal forces of the ANCF elements, element by
         element in a fixed order (the thermal loads are Workspace.elem_load)."""
-        cm, ck, s, load_factor = fac.cm, fac.ck, fac.s, fac.load
         p = self.model.par[i]
         l = p.elem_length
         for e in range(self.n_elem):
@@ -95,8 +93,7 @@ class Assembly(Part):
                 self.ws.rhs[i, base + a] += r_a
 
     @ti.func
-    def tip_load(self, i, fac):
-        s, load_factor = fac.s, fac.load
+    def tip_load(self, i, s, load_factor):
         p = self.model.par[i]
         tip = node_base(self.n_elem)
         self.ws.rhs[i, tip] -= s * load_factor * p.tip_load_force_x
@@ -115,7 +112,7 @@ class Assembly(Part):
                 self.ws.rhs[i, j] = 0.0
 
     @ti.func
-    def assemble(self, i, t, fac, mode, with_matrix=1):
+    def assemble(self, i, t, cm, cc, ck, s, load_factor, mode, with_matrix=1):
         """Iteration matrix and right-hand side of instance i.
 
         Args:
@@ -132,12 +129,12 @@ class Assembly(Part):
         if with_matrix == 1:
             self.zero_matrix(i, p.integrator_linear_solver == LinearSolver.DENSE)
             self.state.jac_h[i] = 0.0     # mat[i] no longer holds a factorisation
-        self.body_inertia(i, fac, with_matrix)
-        self.panel(i, fac, with_matrix)
-        self.hinge.assemble(i, fac, with_matrix)
-        self.controller.assemble(i, t, fac, with_matrix)
-        self.tip_load(i, fac)
-        self.joint.assemble_rows(i, fac, with_matrix)
+        self.body_inertia(i, cm, s, with_matrix)
+        self.panel(i, cm, ck, s, load_factor, with_matrix)
+        self.hinge.assemble(i, cc, ck, s, with_matrix)
+        self.controller.assemble(i, t, cc, ck, s, with_matrix)
+        self.tip_load(i, s, load_factor)
+        self.joint.assemble_rows(i, cc, ck, s, with_matrix)
         for r in range(self.nq):
             self.ws.rhs[i, r] = -self.ws.rhs[i, r]
         self.joint.constraint_rhs(i, mode)

@@ -54,9 +54,8 @@ class Controller(Part):
         return fd
 
     @ti.func
-    def assemble(self, i, t, fac, with_matrix):
+    def assemble(self, i, t, cc, ck, s, with_matrix):
         """PD force and its tangent (K_p, K_d on the diagonal), and the drive, on the body rows."""
-        cc, ck, s = fac.cc, fac.ck, fac.s
         p = self.model.par[i]
         if p.controller_enabled == 1:
             fc = self.force(i, t)

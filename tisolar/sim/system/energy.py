@@ -106,7 +106,7 @@ class EnergyLedger(Part):
             e += u
         if p.joint_kind == JointKind.CLEARANCE:
             x, xd = self.joint.local(i)
-            delta = self.joint.contact_force(i, x, xd, NO_START).depth
+            _q, _fn, _ft, delta, _vt, _dd, _phi, _arm = self.joint.contact_force(i, x, xd, NO_START)
             if delta > 0.0:
                 n = p.joint_contact_exponent
                 e += p.contact_k * delta ** (n + 1.0) / (n + 1.0)

@@ -45,10 +45,9 @@ class Hinge(Part):
         return tl, dl, dld
 
     @ti.func
-    def assemble(self, i, fac, with_matrix):
+    def assemble(self, i, cc, ck, s, with_matrix):
         """Spring + latch torque T(φ, φ̇) as generalized forces T g on (θ, s_x, s_y), and
         their tangent."""
-        cc, ck, s = fac.cc, fac.ck, fac.s
         p = self.model.par[i]
         if p.spring_on == 1 or p.latch_on == 1:
             idx = ti.Vector([2, 5, 6])

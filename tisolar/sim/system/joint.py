@@ -10,7 +10,6 @@ from ..kernels.contact import add_contact_tangent, contact_force_local, contact_
 from ..kernels.wear import archard_deposit, strip_half_angle
 from ..kernels.worn import NO_START, profile_value
 from .part import Part
-from .values import ContactForce
 
 __all__ = ["Joint", "MODE_STEP", "MODE_INIT"]
 
@@ -95,8 +94,7 @@ class Joint(Part):
             x, p.body_hinge_x, p.body_hinge_y, p.joint_pin_radius, delta, nrm, dd, vt, arm, w1,
             p.contact_k, p.joint_contact_exponent, p.joint_restitution, v0, p.joint_friction_coefficient,
             p.joint_friction_v0, p.joint_friction_v1)
-        return ContactForce(q=qf, normal=fn, friction=ft, depth=delta, slip_rate=vt, depth_rate=dd, direction=phi,
-                            arm=arm)
+        return qf, fn, ft, delta, vt, dd, phi, arm
 
     @ti.func
     def contact_force_derivative(self, i, x, xd, b, wrt_rate, phi):
@@ -115,10 +113,12 @@ class Joint(Part):
             h = 1e-9 * ti.max(1.0, ti.abs(xd[b]))
             vp[b] += h
             vm[b] -= h
-        return (self.contact_force(i, xp, vp, phi).q - self.contact_force(i, xm, vm, phi).q) / (2.0 * h)
+        qp, _, _, _, _, _, _, _ = self.contact_force(i, xp, vp, phi)
+        qm, _, _, _, _, _, _, _ = self.contact_force(i, xm, vm, phi)
+        return (qp - qm) / (2.0 * h)
 
     @ti.func
-    def assemble_contact(self, i, fac, with_matrix):
+    def assemble_contact(self, i, cc, ck, s, with_matrix):
         """Contact forces into the residual, and their tangents.
 
         The force touches 7 coordinates and 7 rates, so its Jacobians are 7×7 blocks: by the
@@ -127,11 +127,9 @@ class Joint(Part):
         direction comes from a search over the wear profile; both tested against finite
         differences of the whole residual (tests/kernels/test_system_fd.py).
         """
-        cc, ck, s = fac.cc, fac.ck, fac.s
         p = self.model.par[i]
         x, xd = self.local(i)
-        c = self.contact_force(i, x, xd, NO_START)
-        qf, phi = c.q, c.direction
+        qf, _, _, _, _, _, phi, _ = self.contact_force(i, x, xd, NO_START)
         for a in ti.static(range(7)):
             self.ws.rhs[i, a] -= s * qf[a]
         if with_matrix == 1:
@@ -179,8 +177,8 @@ class Joint(Part):
     def start_work(self, i):
         """The contact powers at the initial state, where the first step's trapezoid starts."""
         x, xd = self.local(i)
-        c = self.contact_force(i, x, xd, NO_START)
-        pd, pf = self.contact_powers(i, c.normal, c.friction, c.depth, c.slip_rate, c.depth_rate)
+        _, fn, ft, delta, vt, dd, _phi, _arm = self.contact_force(i, x, xd, NO_START)
+        pd, pf = self.contact_powers(i, fn, ft, delta, vt, dd)
         self.state.power_prev[i, _DAMP] = pd
         self.state.power_prev[i, _FRIC] = pf
 
@@ -190,8 +188,7 @@ class Joint(Part):
         step of size h."""
         p = self.model.par[i]
         x, xd = self.local(i)
-        c = self.contact_force(i, x, xd, NO_START)
-        fn, ft, delta, vt, dd, phi = c.normal, c.friction, c.depth, c.slip_rate, c.depth_rate, c.direction
+        _, fn, ft, delta, vt, dd, phi, _arm = self.contact_force(i, x, xd, NO_START)
         pd, pf = self.contact_powers(i, fn, ft, delta, vt, dd)
         self.state.work[i, _DAMP] += 0.5 * (self.state.power_prev[i, _DAMP] + pd) * h
         self.state.work[i, _FRIC] += 0.5 * (self.state.power_prev[i, _FRIC] + pf) * h
@@ -231,16 +228,15 @@ class Joint(Part):
         return rhx, rhy, c, sn
 
     @ti.func
-    def assemble_rows(self, i, fac, with_matrix):
+    def assemble_rows(self, i, cc, ck, s, with_matrix):
         """The joint's contributions to the dynamic rows and the constraint Jacobian
         (before the sign of the residual rows is turned, see Assembly.assemble)."""
-        ck, s = fac.ck, fac.s
         p = self.model.par[i]
         nq = self.nq
         rhx, rhy, c, sn = self.hinge_point(i)
         jac_th = ti.Vector([rhy, -rhx])  # ∂Φ/∂θ = −R′h
         if p.joint_kind == JointKind.CLEARANCE:
-            self.assemble_contact(i, fac, with_matrix)
+            self.assemble_contact(i, cc, ck, s, with_matrix)
             for k in ti.static(range(2)):   # clearance: the pin rows are unused identity rows
                 if with_matrix == 1:
                     self.state.mat[i, nq + k, nq + k] = 1.0

@@ -86,8 +86,7 @@ class Recorder(Part):
         o[_O["dT_mean"]] = t_up_m - t_low_m
         if p.joint_kind == JointKind.CLEARANCE:
             x, xd = self.joint.local(i)
-            c = self.joint.contact_force(i, x, xd, NO_START)
-            fn, ft = c.normal, c.friction
+            _jq, fn, ft, _jd, _jv, _jdd, _jphi, _jarm = self.joint.contact_force(i, x, xd, NO_START)
             wmax = 0.0
             for k in range(self.n_bins):
                 wmax = ti.max(wmax, self.state.wear[i, k])
