@@ -56,7 +56,7 @@ fast (issue 12); ``loads`` — three LoadCoordinate user functions on θ and the
 Exudyn's numerical load Jacobian (the first build, ~9× slower)."""
 
 
-def run_exudyn(p: InstanceParams, t_end: float, h: float, build: str = "fast"):
+def run_exudyn(p: InstanceParams, t_end: float, h: float, build: str = "fast", solver: str = "dense"):
     import exudyn as exu
     from exudyn.itemInterface import (LoadCoordinate, MarkerBodyPosition, MarkerBodyRigid, MarkerNodeCoordinate,
                                       MarkerNodePosition, MarkerNodeRigid, NodePoint2DSlope1, NodePointGround,
@@ -169,7 +169,7 @@ def run_exudyn(p: InstanceParams, t_end: float, h: float, build: str = "fast"):
     s_root = mbs.AddSensor(SensorNode(nodeNumber=nodes[0], storeInternal=True,
                                       outputVariableType=exu.OutputVariableType.Coordinates))
     mbs.Assemble()
-    ss = solver_settings(exu, p, t_end, h)
+    ss = solver_settings(exu, p, t_end, h, solver)
     # the spring/latch torques are state-dependent user loads: let Exudyn differentiate them
     # (2: positions and velocities; the latch damping is stiff on the slope coordinates)
     ss.timeIntegration.computeLoadsJacobian = 2 if build == "loads" and not fixed else 0

@@ -1,14 +1,24 @@
 """Plain-Python pieces shared by the Exudyn peer models (no Exudyn import here)."""
 from __future__ import annotations
 
-__all__ = ["bistop", "solver_settings"]
+__all__ = ["bistop", "solver_settings", "SOLVERS"]
 
 
-def solver_settings(exu, p, t_end: float, h: float):
+SOLVERS = {"dense": ("EXUdense", 1e-10), "default": ("EXUdense", 1e-8), "sparse": ("EigenSparse", 1e-8)}
+"""Exudyn's linear solver and relative Newton tolerance per peer setting: its dense solver at
+1e-10 (the validation's), its defaults in 1.13.6 (dense, 1e-8) and Eigen's sparse LU at 1e-8;
+benchmarks/vs_exudyn.py measures all three and keeps the fastest accurate one as the peer."""
+
+
+def solver_settings(exu, p, t_end: float, h: float, solver: str = "dense"):
     """Exudyn's simulation settings the peer builds share: index-3 generalized-α with the
     instance's ρ∞ at the fixed step h; modified Newton (as in the reference timings) with the
     absolute residual tolerance raised to 1e-6 N, since Exudyn's default 1e-10 N is below the
-    round-off of EA·ε for EA = 7e7 N (docs/validation.md); no solution file."""
+    round-off of EA·ε for EA = 7e7 N (docs/validation.md); the linear solver and relative
+    tolerance of :data:`SOLVERS` ``[solver]``; no solution file."""
+    if solver not in SOLVERS:
+        raise ValueError(f"solver = {solver!r}: one of {sorted(SOLVERS)}")
+    solver_type, rtol = SOLVERS[solver]
     ss = exu.SimulationSettings()
     ss.timeIntegration.numberOfSteps = int(round(t_end / h))
     ss.timeIntegration.endTime = t_end
@@ -16,10 +26,10 @@ def solver_settings(exu, p, t_end: float, h: float):
     ss.timeIntegration.generalizedAlpha.useIndex2Constraints = False
     ss.timeIntegration.generalizedAlpha.useNewmark = False
     ss.timeIntegration.newton.useModifiedNewton = True
-    ss.timeIntegration.newton.relativeTolerance = 1e-10
+    ss.timeIntegration.newton.relativeTolerance = rtol
     ss.timeIntegration.newton.absoluteTolerance = 1e-6
     ss.solution.file.write = False
-    ss.linearSolver.solverType = exu.LinearSolverType.EXUdense
+    ss.linearSolver.solverType = getattr(exu.LinearSolverType, solver_type)
     return ss
 
 
