@@ -305,8 +305,10 @@ def test_disk_full_is_one_line_and_resume_continues(at, tmp_path, capsys, monkey
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
 def test_a_signal_ends_in_one_line_and_resume_gives_the_same_tables(sig, reference, tmp_path):
     study = tmp_path / "s.toml"
-    study.write_text("name = 'sig'\nbase = 'IJ-M'\nt_end = 0.2\nchunk_size = 1\n[grid]\n"
-                     "preload_angle = [2.0, 2.1, 2.2, 2.3, 2.4, 2.5, 2.6, 2.7, 2.8, 2.9, 3.0, 3.1]\n")
+    # enough shards that the signal lands inside the run even with the kernels cached (12 shards of
+    # 0.2 s finished before it in the warm CI)
+    angles = ", ".join(f"{2.0 + 0.05 * k:.2f}" for k in range(24))
+    study.write_text(f"name = 'sig'\nbase = 'IJ-M'\nt_end = 0.5\nchunk_size = 1\n[grid]\npreload_angle = [{angles}]\n")
     out = tmp_path / "out"
     cmd = [sys.executable, "-c", "import sys; from tisolar.cli import main; sys.exit(main(sys.argv[1:]))",
            "ensemble", str(study), "--out", str(out)]
@@ -317,8 +319,7 @@ def test_a_signal_ends_in_one_line_and_resume_gives_the_same_tables(sig, referen
         time.sleep(0.05)
     proc.send_signal(sig)
     _, err = proc.communicate(timeout=300)
-    if proc.returncode == 0:
-        pytest.skip("the study finished before the signal arrived")
+    assert proc.returncode != 0, "the study finished before the signal arrived: the signal path went untested"
     assert proc.returncode == (130 if sig == signal.SIGINT else 143), err
     assert "Traceback" not in err
     errors = [ln for ln in err.splitlines() if ln.startswith("error:")]
