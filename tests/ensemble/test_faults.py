@@ -313,7 +313,10 @@ def test_a_signal_ends_in_one_line_and_resume_gives_the_same_tables(sig, referen
     cmd = [sys.executable, "-c", "import sys; from tisolar.cli import main; sys.exit(main(sys.argv[1:]))",
            "ensemble", str(study), "--out", str(out)]
     env = dict(os.environ, PYTHONPATH=str(ROOT))
-    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+    # a terminal's disposition: a job started in the background (as CI may run the suite) inherits
+    # SIGINT ignored, which the command rightly honours (as under nohup)
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     deadline = time.time() + 300
     while not list((out / "chunks").glob("chunk_*.json")) and time.time() < deadline and proc.poll() is None:
         time.sleep(0.05)
