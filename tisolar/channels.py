@@ -169,9 +169,15 @@ class ChannelTable:
         return tuple(c.name for c in self.channels if c.envelope)
 
     @cached_property
+    def peak_names(self) -> tuple[str, ...]:
+        """The envelopes' series columns: ``peak_<channel>`` at t is max |channel| over the accepted
+        steps in (t − output_dt, t]."""
+        return tuple(f"peak_{c}" for c in self.envelope_channels)
+
+    @cached_property
     def series_names(self) -> tuple[str, ...]:
-        """A time series' columns: the channels on the output grid, then the envelopes ``peak_<name>``."""
-        return self.output_names + tuple(f"peak_{c}" for c in self.envelope_channels)
+        """A time series' columns: the channels on the output grid, then the envelopes."""
+        return self.output_names + self.peak_names
 
     @cached_property
     def metric_plan(self) -> tuple[tuple[str, str, float, bool], ...]:
@@ -190,18 +196,16 @@ class ChannelTable:
         names = [r.name for r in self.results]
         return tuple(names[names.index(WORK_START):])
 
-    def channels_needing(self, need: str) -> tuple[str, ...]:
-        return tuple(c.name for c in self.channels if c.needs == need)
-
     @cached_property
     def summary_columns(self) -> tuple[str, ...]:
-        """The summary's result columns (after ``instance``, ``model`` and the parameters)."""
-        names = [r.name for r in self.results]
-        work = names.index(WORK_START)
-        return tuple(names[:8] + [f"final_{n}" for n in self.output_names[1:]]
+        """The summary's result columns (after ``instance``, ``model`` and the parameters): the
+        run's status and counters (the results every model has), the channels' finals and maxima,
+        then the results that need a clearance joint or the ledger."""
+        return tuple([r.name for r in self.results if r.needs is None]
+                     + [f"final_{n}" for n in self.output_names[1:]]
                      + [f"max_abs_{m}" for m in self.metric_names]
                      + [f"max_{c.name}" for c in self.channels if c.series_max]
-                     + names[8:work] + names[work:])
+                     + [r.name for r in self.results if r.needs is not None])
 
     def column_channel(self, column: str) -> str | None:
         """The channel a summary column comes from (None for a result that is no channel's)."""
@@ -226,10 +230,9 @@ class ChannelTable:
 
     @cached_property
     def units(self) -> dict[str, tuple[str, str]]:
-        """(unit, meaning) of every channel, metric quantity and result."""
+        """(unit, meaning) of every channel and metric quantity (the results carry their own)."""
         out = {c.name: (c.unit, c.meaning) for c in self.channels}
         out.update({c.metric: (c.unit, c.metric_meaning or c.meaning) for c in self.channels if c.metric})
-        out.update({r.name: (r.unit, r.meaning) for r in self.results})
         return out
 
     @cached_property

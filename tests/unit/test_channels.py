@@ -30,15 +30,15 @@ def test_the_declarations_are_what_the_code_uses():
     from tisolar.io.units import describe
     from tisolar.life.mission import CYCLE_COLUMNS
     from tisolar.sim.dims import METRIC_NAMES, OUTPUT_NAMES, SERIES_NAMES, WORK_NAMES
-    from tisolar.sim.runner import metric_needs, summary_metric_columns
+    from tisolar.sim.runner import summary_metric_columns
     assert OUTPUT_NAMES == TABLE.output_names and SERIES_NAMES == TABLE.series_names
     assert METRIC_NAMES == TABLE.metric_names and WORK_NAMES == TABLE.work_names
     assert set(TABLE.life_columns) <= set(CYCLE_COLUMNS)
     for col in summary_metric_columns() + list(SERIES_NAMES):
         assert describe(col), f"{col} has no unit"
     assert describe("max_abs_deploy_angle_dev")[0] == "rad"
-    assert metric_needs("max_abs_late_contact_force") == "clearance" and metric_needs("max_dT_mean") == "fem"
-    assert metric_needs("thermal_work") == "ledger" and metric_needs("max_abs_body_theta") is None
+    assert TABLE.needs("max_abs_late_contact_force") == "clearance" and TABLE.needs("max_dT_mean") == "fem"
+    assert TABLE.needs("thermal_work") == "ledger" and TABLE.needs("max_abs_body_theta") is None
 
 
 def test_the_summary_has_exactly_the_declared_columns():

@@ -8,8 +8,7 @@ from ..channels import TABLE
 
 __all__ = ["describe", "unit", "axis_label", "CHANNEL_UNITS"]
 
-CHANNEL_UNITS = {name: d for name, d in TABLE.units.items() if name in TABLE.by_name or
-                 any(c.metric == name for c in TABLE.channels)}
+CHANNEL_UNITS = TABLE.units
 """Output channels and metric quantities: (unit, meaning), from :data:`tisolar.channels.CHANNELS`."""
 
 _FIXED = {**{r.name: (r.unit, r.meaning) for r in TABLE.results},

@@ -25,7 +25,7 @@ ENVELOPE_CHANNELS = TABLE.envelope_channels
 """Impulsive channels whose max |·| over every step of each output interval is recorded
 beside the sampled value, so that no impact peak falls between two output times."""
 
-PEAK_NAMES = tuple(f"peak_{c}" for c in ENVELOPE_CHANNELS)
+PEAK_NAMES = TABLE.peak_names
 """Time-series columns of the envelopes: ``peak_<channel>`` at t is max |channel| over the
 accepted steps in (t − output_dt, t]."""
 
@@ -36,19 +36,18 @@ METRIC_NAMES = TABLE.metric_names
 """Running max |·| over every accepted step (not only at output times); the ``late_*`` ones
 only over steps ending at t ≥ ``metrics.late_window_start`` (:attr:`ChannelTable.metric_plan`)."""
 
-CONTACT_WORK_NAMES = ("normal_work", "contact_damping_work", "friction_work")
+WORK_NAMES = TABLE.work_names
+"""The per-instance work accumulators (State.work), in order."""
+
+CONTACT_WORK_NAMES = tuple(w for w in WORK_NAMES if TABLE.needs(w) == "clearance")
 """What a clearance joint accumulates over every accepted step: ∫F_N ds over the slip (the
 Archard integral, N·m; its wear volume is K_W/H times it) and the work of the contact's
 Lankarani–Nikravesh damping and of its friction on the system (≤ 0: dissipated) [J]."""
 
-LEDGER_WORK_NAMES = ("latch_damping_work", "controller_work", "drive_work", "tip_load_work", "thermal_work")
+LEDGER_WORK_NAMES = tuple(w for w in WORK_NAMES if TABLE.needs(w) == "ledger")
 """The rest of the energy ledger (``metrics.energy_balance``): the work done on the system by the
 latch's damping, the PD controller, the driving force, the tip load and the time-varying thermal
 load (∂U/∂t at fixed configuration) [J]."""
-
-WORK_NAMES = TABLE.work_names
-"""The per-instance work accumulators (State.work), in order."""
-assert WORK_NAMES == CONTACT_WORK_NAMES + LEDGER_WORK_NAMES, "the work accumulators of tisolar.channels.RESULTS"
 
 
 @dataclass(frozen=True)

@@ -9,17 +9,13 @@ import numpy as np
 import pandas as pd
 
 from ..channels import TABLE
-from .dims import CONTACT_WORK_NAMES, ENVELOPE_CHANNELS, METRIC_NAMES, OUTPUT_NAMES, SERIES_NAMES, WORK_NAMES
+from .dims import ENVELOPE_CHANNELS, METRIC_NAMES, OUTPUT_NAMES, SERIES_NAMES, WORK_NAMES
 from ..params.instance import InstanceParams
 from ..params.presets import PRESETS, preset
 from ..params.table import table_from_instances
 from ..io.results import SimulationResult
 
-__all__ = ["simulate", "summary_metric_columns", "Progress", "TEMPERATURE_CHANNELS"]
-
-TEMPERATURE_CHANNELS = TABLE.channels_needing("fem")
-CLEARANCE_CHANNELS = TABLE.channels_needing("clearance")
-ENERGY_CHANNELS = TABLE.channels_needing("ledger")
+__all__ = ["simulate", "summary_metric_columns", "Progress"]
 
 
 def summary_metric_columns() -> list[str]:
@@ -31,20 +27,18 @@ NON_NUMERIC_SUMMARY_COLUMNS = ("model", "status", "fail_reason")
 """Summary columns that are words (besides the parameters that are words, such as joint.kind)."""
 
 
-def metric_needs(column: str) -> str | None:
-    """What a model must have for summary column ``column`` to hold a value: ``"clearance"``
-    (a clearance joint), ``"fem"`` (the thermal FEM), ``"ledger"`` (metrics.energy_balance), or
-    None (every model has it); :data:`tisolar.channels.NEEDS`."""
-    return TABLE.needs(column)
+def _model_has(model) -> dict[str, np.ndarray]:
+    """Per :data:`tisolar.channels.NEEDS` key, which instances have it (n_active,) bool, from the
+    Model's own encoding of the thermal load, the joint kind and the ledger."""
+    from .enums import JointKind, ThermalMode
+    return {"fem": model.encoded("thermal_load") == ThermalMode.FEM,
+            "clearance": model.encoded("joint_kind") == JointKind.CLEARANCE,
+            "ledger": model.encoded("metrics_energy_balance") == 1}
 
 
 def _channel_available(model) -> np.ndarray:
-    """(n, output_count) bool: which output channels an instance's model has (others are
-    NaN), from the Model's own encoding of the thermal load, the joint kind and the ledger."""
-    from .enums import JointKind, ThermalMode
-    has = {"fem": model.encoded("thermal_load") == ThermalMode.FEM,
-           "clearance": model.encoded("joint_kind") == JointKind.CLEARANCE,
-           "ledger": model.encoded("metrics_energy_balance") == 1}
+    """(n, output_count) bool: which output channels an instance's model has (others are NaN)."""
+    has = _model_has(model)
     ok = np.ones((model.n_active, len(OUTPUT_NAMES)), bool)
     for k, ch in enumerate(TABLE.channels):
         if ch.needs is not None:
@@ -283,8 +277,9 @@ def _table(frames: np.ndarray, keep: np.ndarray, columns) -> pd.DataFrame:
 def _summary(eng, params, labels, rec: np.ndarray, ts: pd.DataFrame, t_end: float, available: np.ndarray,
              wear: np.ndarray) -> pd.DataFrame:
     """Parameters, status, counters, final values and metrics, one row per instance."""
-    from .enums import FailReason, JointKind, Status
+    from .enums import FailReason, Status
     st = eng.state
+    has = _model_has(eng.model)
     n = len(params)
     status = st.status.to_numpy()[:n]
     summary = table_from_instances(params)
@@ -310,7 +305,7 @@ def _summary(eng, params, labels, rec: np.ndarray, ts: pd.DataFrame, t_end: floa
     for col in (c.name for c in TABLE.channels if c.series_max):
         summary[f"max_{col}"] = ts.groupby("instance")[col].max().reindex(range(n)).to_numpy()
     # clearance joint: impacts, slip and the deepest wear (body frame, angle from body +x)
-    clear = eng.model.encoded("joint_kind") == JointKind.CLEARANCE
+    clear = has["clearance"]
     angles = wear_bin_angles_deg(wear.shape[1])
     summary["impacts"] = np.where(clear, st.impact_count.to_numpy()[:n], np.nan)
     summary["slip_distance"] = np.where(clear, st.slip_total.to_numpy()[:n], np.nan)
@@ -320,13 +315,11 @@ def _summary(eng, params, labels, rec: np.ndarray, ts: pd.DataFrame, t_end: floa
                                                          np.array([p.joint.sleeve_radius for p in params]),
                                                          np.array([p.wear.hinge_length for p in params])), np.nan)
     work = st.work.to_numpy()[:n]
-    ledger = eng.model.encoded("metrics_energy_balance") == 1
     for k, name in enumerate(WORK_NAMES):
-        on = clear if name in CONTACT_WORK_NAMES else ledger
-        summary[name] = np.where(on, work[:, k], np.nan)
+        summary[name] = np.where(has[TABLE.needs(name)], work[:, k], np.nan)
     # the late window never opened: no value rather than a zero
     never = eng.model.encoded("metrics_late_window_start") > t_end
-    late_cols = [f"max_abs_{m}" for m in METRIC_NAMES if m.startswith("late_")]
+    late_cols = [f"max_abs_{m}" for m, _source, _offset, late in TABLE.metric_plan if late]
     summary.loc[never, late_cols] = np.nan
     # an instance that failed before its first output time recorded nothing but its initial
     # state: its metrics are unknown (NaN), not the initial state's zeros
@@ -334,8 +327,8 @@ def _summary(eng, params, labels, rec: np.ndarray, ts: pd.DataFrame, t_end: floa
     first_out = float(later.min()) if len(later) else t_end
     nodata = (status == Status.FAILED) & (st.fail_time.to_numpy()[:n] < first_out)
     if nodata.any():
-        result_cols = [c for c in summary.columns if c.startswith(("final_", "max_"))] + [
-            "impacts", "slip_distance", "wear_peak_angle_deg", "wear_volume", *WORK_NAMES]
+        result_cols = list(dict.fromkeys([c for c in summary.columns if c.startswith(("final_", "max_"))]
+                                         + [r.name for r in TABLE.results if r.needs is not None]))
         summary[result_cols] = summary[result_cols].astype(float)
         summary.loc[nodata, result_cols] = np.nan
     return summary
@@ -357,9 +350,8 @@ def wear_bin_angles_deg(bins: int) -> np.ndarray:
 
 def _wear_profiles(eng, wear: np.ndarray) -> pd.DataFrame:
     """instance, angle_deg, wear_depth [deg, m] of every clearance-joint instance."""
-    from .enums import JointKind
     n = eng.model.n_active
-    clear = eng.model.encoded("joint_kind") == JointKind.CLEARANCE
+    clear = _model_has(eng.model)["clearance"]
     angles = wear_bin_angles_deg(wear.shape[1])
     rows = [pd.DataFrame({"instance": i, "angle_deg": angles, "wear_depth": wear[i]}) for i in range(n) if clear[i]]
     return pd.concat(rows, ignore_index=True) if rows else pd.DataFrame(columns=["instance", "angle_deg", "wear_depth"])

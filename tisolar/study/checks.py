@@ -56,7 +56,8 @@ def statistic_column_problem(study: EnsembleStudy, column: str, have: dict | Non
     """Why summary column ``column`` cannot be a statistic's or a map's value for this study
     (a word, such as ``status``; a metric no instance's model has), or None. ``have``: the
     study's :func:`_capabilities`, when the caller checks several columns."""
-    from ..sim.runner import NON_NUMERIC_SUMMARY_COLUMNS, metric_needs
+    from ..channels import TABLE
+    from ..sim.runner import NON_NUMERIC_SUMMARY_COLUMNS
     base = study.base_params()
     words = set(NON_NUMERIC_SUMMARY_COLUMNS) | {k for k, v in base.flat().items() if isinstance(v, str)}
     params = study.params
@@ -64,7 +65,7 @@ def statistic_column_problem(study: EnsembleStudy, column: str, have: dict | Non
         words.add(column)
     if column in words:
         return "it is a word, not a number"
-    need = metric_needs(column)
+    need = TABLE.needs(column)
     if need is None:
         return None
     have = have if have is not None else _capabilities(study)
