@@ -53,9 +53,6 @@ class EngineCache:
     def __init__(self):
         self._engines: dict[Dims, Engine] = {}
 
-    def __len__(self) -> int:
-        return len(self._engines)
-
     def get(self, dims: Dims) -> Engine:
         """The engine of ``dims``, built on first use."""
         eng = self._engines.get(dims)

@@ -6,22 +6,56 @@ import taichi as ti
 
 from .dims import ENVELOPE_CHANNELS, WORK_NAMES, Dims
 
-__all__ = ["State", "GROUPS"]
+__all__ = ["State", "FIELDS", "GROUPS"]
 
 
-GROUPS = {
-    "physics": ("q", "v", "acc", "agen", "lam", "t", "temp", "temp_prev", "thermal_window", "thermal_loads",
-                "wear", "contact_on", "contact_vel0", "impact_count", "slip_total", "work", "power_prev",
-                "energy_start", "loads_prev"),
-    "stepper": ("dt", "status", "reason", "fail_time", "step_count", "reject_count", "newton_count", "jac_count",
-                "streak", "mat", "pivots", "jac_h"),
-    "recorder": ("metric_max", "out_last", "out_prev", "t_prev", "envelope"),
+def _n(d):
+    return (d.instance_count,)
+
+
+def _nq(d):
+    return (d.instance_count, d.q_count)
+
+
+def _columns(d):
+    return (d.instance_count, d.elem_count, d.thermal_node_count)
+
+
+FIELDS = {
+    # the configuration and everything the equations of motion, the thermal columns and the joint evolve
+    "physics": {
+        "q": ("f64", _nq), "v": ("f64", _nq), "acc": ("f64", _nq), "agen": ("f64", _nq),
+        "lam": ("f64", lambda d: (d.instance_count, 3)), "t": ("f64", _n),
+        "temp": ("f64", _columns), "temp_prev": ("f64", _columns),
+        "thermal_window": ("f64", lambda d: (d.instance_count, 2)),
+        "thermal_loads": ("f64", lambda d: (d.instance_count, d.elem_count, 4)),
+        "wear": ("f64", lambda d: (d.instance_count, d.wear_bin_count)),
+        "contact_on": ("i32", _n), "contact_vel0": ("f64", _n), "impact_count": ("i32", _n), "slip_total": ("f64", _n),
+        "work": ("f64", lambda d: (d.instance_count, len(WORK_NAMES))),
+        "power_prev": ("f64", lambda d: (d.instance_count, len(WORK_NAMES))),
+        "energy_start": ("f64", _n), "loads_prev": ("f64", lambda d: (d.instance_count, d.elem_count, 2)),
+    },
+    # the integrator's step control, status, counters and the factorisation it carries from step to step
+    "stepper": {
+        "dt": ("f64", _n), "status": ("i32", _n), "reason": ("i32", _n), "fail_time": ("f64", _n),
+        "step_count": ("i32", _n), "reject_count": ("i32", _n), "newton_count": ("i32", _n), "jac_count": ("i32", _n),
+        "streak": ("i32", _n), "mat": ("f64", lambda d: (d.instance_count, d.system_size, d.system_size)),
+        "pivots": ("i32", lambda d: (d.instance_count, 4 * d.elem_count + 10)), "jac_h": ("f64", _n),
+    },
+    # what the outputs need between records: the boundaries, the envelopes, the running metrics
+    "recorder": {
+        "metric_max": ("f64", lambda d: (d.instance_count, d.metric_count)),
+        "out_last": ("f64", lambda d: (d.instance_count, d.output_count)),
+        "out_prev": ("f64", lambda d: (d.instance_count, d.output_count)),
+        "t_prev": ("f64", _n), "envelope": ("f64", lambda d: (d.instance_count, len(ENVELOPE_CHANNELS))),
+    },
 }
-"""The State's fields by owner: the physics (what the equations of motion, the thermal columns
-and the joint evolve), the stepper (the integrator's step control, status, counters and the
-factorisation it carries from step to step) and the recorder (what the outputs need between
-records). Each part of :mod:`tisolar.sim.system` declares the fields it reads and writes
-(``STATE_READS``/``STATE_WRITES``); a snapshot holds every group."""
+"""The State's fields by owner, each with its type and shape, in allocation order (see the
+attributes of :class:`State`). Each part of :mod:`tisolar.sim.system` declares the fields it
+reads and writes (``STATE_READS``/``STATE_WRITES``); a snapshot holds every group."""
+
+GROUPS = {group: tuple(fields) for group, fields in FIELDS.items()}
+"""Group → its field names."""
 
 
 @ti.data_oriented
@@ -72,52 +106,12 @@ class State:
     """
 
     def __init__(self, dims: Dims):
-        n, nq = dims.instance_count, dims.q_count
         self.dims = dims
-        f64, i32 = ti.f64, ti.i32
-        self._fields = {
-            # physics: the configuration and everything that evolves with it
-            "q": ti.field(f64, shape=(n, nq)), "v": ti.field(f64, shape=(n, nq)),
-            "acc": ti.field(f64, shape=(n, nq)), "agen": ti.field(f64, shape=(n, nq)),
-            "lam": ti.field(f64, shape=(n, 3)),
-            "t": ti.field(f64, shape=n),
-            "temp": ti.field(f64, shape=(n, dims.elem_count, dims.thermal_node_count)),
-            "temp_prev": ti.field(f64, shape=(n, dims.elem_count, dims.thermal_node_count)),
-            "thermal_window": ti.field(f64, shape=(n, 2)),
-            "thermal_loads": ti.field(f64, shape=(n, dims.elem_count, 4)),
-            "wear": ti.field(f64, shape=(n, dims.wear_bin_count)),
-            "contact_on": ti.field(i32, shape=n), "contact_vel0": ti.field(f64, shape=n),
-            "impact_count": ti.field(i32, shape=n), "slip_total": ti.field(f64, shape=n),
-            "work": ti.field(f64, shape=(n, len(WORK_NAMES))),
-            "power_prev": ti.field(f64, shape=(n, len(WORK_NAMES))),
-            "energy_start": ti.field(f64, shape=n),
-            "loads_prev": ti.field(f64, shape=(n, dims.elem_count, 2)),
-            # stepper: step control, status, counters and the reusable factorisation
-            "dt": ti.field(f64, shape=n),
-            "status": ti.field(i32, shape=n), "reason": ti.field(i32, shape=n),
-            "fail_time": ti.field(f64, shape=n),
-            "step_count": ti.field(i32, shape=n), "reject_count": ti.field(i32, shape=n),
-            "newton_count": ti.field(i32, shape=n), "jac_count": ti.field(i32, shape=n),
-            "streak": ti.field(i32, shape=n),
-            "mat": ti.field(f64, shape=(n, dims.system_size, dims.system_size)),
-            "pivots": ti.field(i32, shape=(n, 4 * dims.elem_count + 10)),
-            "jac_h": ti.field(f64, shape=n),
-            # recorder: the output boundaries, envelopes and running metrics
-            "metric_max": ti.field(f64, shape=(n, dims.metric_count)),
-            "out_last": ti.field(f64, shape=(n, dims.output_count)),
-            "out_prev": ti.field(f64, shape=(n, dims.output_count)),
-            "t_prev": ti.field(f64, shape=n),
-            "envelope": ti.field(f64, shape=(n, len(ENVELOPE_CHANNELS))),
-        }
-        fields = [k for g in GROUPS.values() for k in g]
-        if sorted(fields) != sorted(self._fields) or len(set(fields)) != len(fields):
-            raise AssertionError("every State field belongs to exactly one of State.GROUPS")
+        types = {"f64": ti.f64, "i32": ti.i32}
+        self._fields = {name: ti.field(types[dtype], shape=shape(dims))
+                        for fields in FIELDS.values() for name, (dtype, shape) in fields.items()}
         for k, f in self._fields.items():
             setattr(self, k, f)
-
-    def group(self, name: str) -> dict:
-        """The fields of one of :data:`GROUPS`, by name."""
-        return {k: self._fields[k] for k in GROUPS[name]}
 
     def snapshot(self) -> dict[str, np.ndarray]:
         """Every field of every group as numpy (a checkpoint)."""
