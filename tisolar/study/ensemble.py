@@ -68,7 +68,6 @@ def run_ensemble(study: EnsembleStudy, *, arch: str | None = None, out_dir=None,
         # the scheduler is reached (or refused) before the folder is taken or anything written
         from .scaleout import connect
         client = owned_client = connect(address)
-        address = None
     try:
         plan = plan_study(study, out_dir, resume, limits=limits, force=force, stream=stream)
     except BaseException:
@@ -80,8 +79,7 @@ def run_ensemble(study: EnsembleStudy, *, arch: str | None = None, out_dir=None,
         t0 = time.perf_counter()
         if scheduler == "dask":
             from .scaleout import DaskExecutor
-            executor = DaskExecutor(arch=arch, client=client, address=address, progress=progress, stream=stream,
-                                    **dask_options)
+            executor = DaskExecutor(arch=arch, client=client, progress=progress, stream=stream, **dask_options)
         else:
             executor = LocalExecutor(arch, progress)
         shards = execute(plan, executor, progress=progress, stream=stream, stop=stop)
@@ -89,7 +87,7 @@ def run_ensemble(study: EnsembleStudy, *, arch: str | None = None, out_dir=None,
         plan.complete(res, finish)
         return res
     finally:
-        if executor is not None and hasattr(executor, "close"):
+        if executor is not None:
             executor.close()
         plan.close()
         if owned_client is not None:

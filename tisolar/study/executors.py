@@ -27,6 +27,9 @@ class Executor(Protocol):
     def cancel(self) -> None:
         """Drop the shards not yet yielded (a stopping rule was met)."""
 
+    def close(self) -> None:
+        """Release what the executor opened (clusters, clients)."""
+
 
 class LocalExecutor:
     """The shards one after another in this process, in order."""
@@ -40,6 +43,9 @@ class LocalExecutor:
 
     def cancel(self) -> None:
         pass            # a generator runs nothing it is not asked for
+
+    def close(self) -> None:
+        pass
 
 
 def execute(plan: StudyPlan, executor: Executor, *, progress: bool, stream,

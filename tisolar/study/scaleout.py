@@ -27,7 +27,6 @@ import sys
 import threading
 import time
 import uuid
-
 from typing import Iterator
 
 from .shard_run import Shard, run_shard
@@ -132,14 +131,13 @@ def _local_cluster(distributed, n_workers: int | None, cpu_threads: int | None):
 
 
 class DaskExecutor:
-    """The shards as Dask tasks (:class:`tisolar.study.executors.Executor`), on ``client``, on the
-    scheduler at ``address``, or on a ``LocalCluster`` started for the run; :meth:`close` closes
-    what it opened.
+    """The shards as Dask tasks (:class:`tisolar.study.executors.Executor`), on ``client`` or on a
+    ``LocalCluster`` started for the run; :meth:`close` closes what it opened (a scheduler address
+    is reached by :func:`connect` before the study's folder is taken, and its client given here).
 
     Args:
         client: an existing ``dask.distributed.Client`` (used as is, not closed).
-        address: scheduler address (``tcp://HOST:PORT``) to connect to, if no client.
-        n_workers: with neither, a ``LocalCluster`` of this many single-task worker
+        n_workers: without one, a ``LocalCluster`` of this many single-task worker
             processes (default: one per core) is started for the run and closed after it.
         cpu_threads: Taichi CPU threads per worker (default: cores / workers on a local
             cluster, all of the worker machine's cores otherwise).
@@ -147,23 +145,17 @@ class DaskExecutor:
             scheduler independently of this).
     """
 
-    def __init__(self, *, arch: str, client=None, address: str | None = None, n_workers: int | None = None,
-                 cpu_threads: int | None = None, retries: int = 2, progress: bool = True, stream=None):
+    def __init__(self, *, arch: str, client=None, n_workers: int | None = None, cpu_threads: int | None = None,
+                 retries: int = 2, progress: bool = True, stream=None):
         self.distributed = require_distributed()
         self.arch, self.retries, self.progress = arch, retries, progress
         self.stream = stream or sys.stderr
-        if client is not None and address is not None:
-            raise ValueError("give either client or address, not both")
         self.owned = []
         self.threads = cpu_threads
         if client is None:
-            if address is not None:
-                client = connect(address)
-            else:
-                cluster, self.threads = _local_cluster(self.distributed, n_workers, cpu_threads)
-                self.owned.append(cluster)
-                client = self.distributed.Client(cluster)
-            self.owned.insert(0, client)
+            cluster, self.threads = _local_cluster(self.distributed, n_workers, cpu_threads)
+            client = self.distributed.Client(cluster)
+            self.owned = [client, cluster]
         elif n_workers is not None:
             raise ValueError("n_workers applies to a LocalCluster started here, not to a given client")
         self.client = client
