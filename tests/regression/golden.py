@@ -9,6 +9,14 @@ def numeric_columns(df: pd.DataFrame) -> list[str]:
     return [c for c in df.columns if c != "case" and df[c].dtype.kind in "biuf"]
 
 
+def bitwise_same(a: np.ndarray, b: np.ndarray):
+    """(same, a, b): where two columns agree bit for bit, NaN matching NaN; numbers as floats."""
+    if b.dtype.kind in "biuf":
+        a, b = a.astype(float), b.astype(float)
+        return (a == b) | (np.isnan(a) & np.isnan(b)), a, b
+    return a == b, a, b
+
+
 def tolerances(golden: pd.DataFrame, perturbed: list[pd.DataFrame], factor: float, floor: float) -> pd.DataFrame:
     """Per row's case and numeric column: ``factor`` × the largest change a perturbed run made to
     it (over the rows of that case), at least ``floor`` × the case's largest |value| of the column."""
@@ -17,7 +25,7 @@ def tolerances(golden: pd.DataFrame, perturbed: list[pd.DataFrame], factor: floa
     change = np.zeros(base.shape)
     for p in perturbed:
         d = np.abs(p[cols].astype(float).to_numpy() - base.to_numpy())
-        change = np.fmax(change, np.where(np.isnan(d), 0.0, d))
+        change = np.fmax(change, d)          # fmax passes over NaN: a NaN moved is no size
     ch = pd.DataFrame(change, columns=cols)
     ch.insert(0, "case", golden["case"].to_numpy())
     worst = ch.groupby("case", sort=False)[cols].max()
@@ -40,15 +48,9 @@ def differences(now: pd.DataFrame, golden: pd.DataFrame, tol: pd.DataFrame | Non
     for c in golden.columns:
         if c not in now.columns or c == "case":
             continue
-        a, b = now[c].to_numpy(), golden[c].to_numpy()
-        if b.dtype.kind in "biuf":
-            a, b = a.astype(float), b.astype(float)
-            nan_a, nan_b = np.isnan(a), np.isnan(b)
-            same = (a == b) | (nan_a & nan_b)
-            if per_row is not None and c in per_row.columns:
-                same |= (~nan_a & ~nan_b) & (np.abs(a - b) <= per_row[c].to_numpy())
-        else:
-            same = a == b
+        same, a, b = bitwise_same(now[c].to_numpy(), golden[c].to_numpy())
+        if per_row is not None and c in per_row.columns:
+            same |= ~np.isnan(a) & ~np.isnan(b) & (np.abs(a - b) <= per_row[c].to_numpy())
         if not np.all(same):
             j = int(np.argmin(same))
             lim = "" if per_row is None or c not in per_row.columns else f", tolerance {per_row[c].iloc[j]:.3g}"
@@ -70,16 +72,16 @@ def moved(now: pd.DataFrame, golden: pd.DataFrame) -> list[str]:
         if len(a) != len(b):
             lines.append(f"  {c}: {len(a)} rows now, {len(b)} before")
             continue
-        if b.dtype.kind in "biuf":
-            a, b = a.astype(float), b.astype(float)
-            diff = ~((a == b) | (np.isnan(a) & np.isnan(b)))
-            if diff.any():
-                d = np.abs(a - b)[diff]
-                nan = int((np.isnan(a) != np.isnan(b)).sum())
-                size = f"max |Δ| {np.nanmax(d):.3g}" if np.isfinite(d).any() else "no finite change"
-                lines.append(f"  {c}: {int(diff.sum())} rows ({nan} NaN now or before), {size}"
-                             f" in {sorted(set(golden['case'].to_numpy()[diff]))}")
-        elif not np.array_equal(a, b):
-            lines.append(f"  {c}: words changed in {sorted(set(golden['case'].to_numpy()[a != b]))}")
+        same, a, b = bitwise_same(a, b)
+        if same.all():
+            continue
+        cases = sorted(set(golden["case"].to_numpy()[~same]))
+        if b.dtype.kind == "f":
+            d = np.abs(a - b)[~same]
+            nan = int((np.isnan(a) != np.isnan(b)).sum())
+            size = f"max |Δ| {np.nanmax(d):.3g}" if np.isfinite(d).any() else "no finite change"
+            lines.append(f"  {c}: {int((~same).sum())} rows ({nan} NaN now or before), {size} in {cases}")
+        else:
+            lines.append(f"  {c}: words changed in {cases}")
     lines += [f"  {c}: new" for c in now.columns if c not in golden.columns]
     return lines
