@@ -47,29 +47,29 @@ def test_every_dotted_name_the_docs_give_resolves():
     assert not missing, "docs name modules or attributes that do not exist: " + "; ".join(missing)
 
 
+def _picture_wings(picture: str) -> dict[str, set[str]]:
+    """Wing → the module names the picture lists for it (its line and the indented lines after)."""
+    named, wing = {}, None
+    for line in picture.splitlines():
+        m = re.match(r"\s*(io|sim|study|life)/(.*)", line)
+        if m:
+            wing, rest = m.group(1), m.group(2)
+        elif wing and line.startswith(" " * 14):
+            rest = line
+        else:
+            wing = None
+            continue
+        named.setdefault(wing, set()).update(re.findall(r"\w+", rest))
+    return named
+
+
 def test_the_picture_of_the_wings_lists_their_modules():
-    text = (ROOT / "docs" / "architecture.md").read_text()
-    picture = text.split("```")[1]
+    picture = (ROOT / "docs" / "architecture.md").read_text().split("```")[1]
+    named = _picture_wings(picture)
     for wing in ("io", "sim", "study", "life"):
-        line = " ".join(l for l in picture.splitlines() if l.lstrip().startswith(f"{wing}/")
-                        or (l.startswith(" " * 14) and _last_wing(picture, l) == wing))
-        named = set(re.findall(r"(\w+)(?:/)?", line.split(f"{wing}/", 1)[1])) if f"{wing}/" in line else set()
         on_disk = {p.stem for p in (ROOT / "tisolar" / wing).glob("*.py") if p.stem != "__init__"} | {
             p.name for p in (ROOT / "tisolar" / wing).iterdir() if p.is_dir() and (p / "__init__.py").exists()}
-        assert on_disk <= named, f"{wing}/: the picture lacks {sorted(on_disk - named)}"
-
-
-def _last_wing(picture: str, line: str) -> str:
-    wing = ""
-    for l in picture.splitlines():
-        m = re.match(r"\s*(io|sim|study|life)/", l)
-        if m:
-            wing = m.group(1)
-        elif not l.startswith(" " * 14):
-            wing = ""
-        if l == line:
-            return wing
-    return ""
+        assert on_disk <= named.get(wing, set()), f"{wing}/: the picture lacks {sorted(on_disk - named.get(wing, set()))}"
 
 
 def test_no_doc_points_outside_the_repository():
