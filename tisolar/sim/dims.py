@@ -1,7 +1,7 @@
 """Static sizes of a batch (compile-time constants of its kernels)."""
 from __future__ import annotations
 
-from dataclasses import dataclass
+from typing import NamedTuple
 
 from ..channels import TABLE
 
@@ -50,9 +50,12 @@ latch's damping, the PD controller, the driving force, the tip load and the time
 load (∂U/∂t at fixed configuration) [J]."""
 
 
-@dataclass(frozen=True)
-class Dims:
+class Dims(NamedTuple):
     """Sizes shared by every instance of a batch.
+
+    A named tuple rather than a frozen dataclass: the kernels read these sizes as attributes,
+    and gstaichi (one of the Taichi forks measured in docs/performance.md) resolves a
+    dataclass instance met inside a kernel as a struct type, not as Python values.
 
     Coordinates: q[0:3] = body (x, y, θ); q[3 + 4k : 7 + 4k] = node k (x, y, x′, y′).
     Three constraint rows follow in the Newton system (joint x, joint y, root slope);
