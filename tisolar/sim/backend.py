@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import os
 
-from .taichi_workarounds import patch_front_end
+from .taichi_workarounds import fork_options, patch_front_end
 
 __all__ = ["init", "current_arch", "current_compile", "compile_mode", "ARCHES", "COMPILE_MODES",
            "AUTO_OPTIMIZED_WORK"]
@@ -73,8 +73,9 @@ def init(arch: str = "cpu", *, debug: bool = False, cpu_threads: int | None = No
         extra["cpu_max_num_threads"] = int(cpu_threads)
     mode = compile_mode(compile, work=work)
     patch_front_end()
-    if mode == "fast":
-        extra["advanced_optimization"] = False
+    # explicit both ways: taichi-forge derives it from its compile tier otherwise
+    extra["advanced_optimization"] = mode != "fast"
+    extra.update(fork_options(ti))
     ti.init(arch=archs[arch], default_fp=ti.f64, default_ip=ti.i32, fast_math=False,
             debug=debug, log_level=ti.WARN, **extra)
     _ARCH = arch

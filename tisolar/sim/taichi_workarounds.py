@@ -12,11 +12,12 @@ floating-point result (the golden tables hold bit for bit with and without them)
 | compile mode `fast` = `advanced_optimization=False` | `backend.init`, `backend.COMPILE_MODES` | the advanced IR passes are quadratic in the stepping kernel's size: 588 s → 117 s cold | 1.7.4 | `benchmarks/compile_time.py --modes fast,optimized` |
 | one kernel loads every parameter member, unrolled in groups of 16 | `model.Model._load_par` | `StructField.from_numpy` launches a template kernel per member (87), each through the front end on every start; Taichi warns on a static loop over 32 | 1.7.4 | `benchmarks/compile_time.py` (warm rows) |
 | runtime (not `ti.static`) loops over Gauss points and the 8 × 8 element blocks | `kernels/ancf.py`, `system/assembly.py` | unrolling multiplies the compile time of every kernel that assembles (×5 for the Gauss loop, > ×2 for the blocks) | 1.7.4 | `benchmarks/compile_time.py` |
+| taichi-forge's compile tier set to `balanced` (`fork_options`) | `backend.init` | forge's default tier `fast` compiles the CPU code at LLVM O0 and leaves out the advanced IR passes unless asked: slower steps than Taichi 1.7.4's and, in forge's own words, possibly other rounding; `balanced` keeps LLVM's configured level, as 1.7.4 does | taichi-forge 0.7.0 | `benchmarks/taichi_forks.py` |
 | outputs written straight into ndarrays of the active rows | `system/recorder.py` (`_record_segment`, `_record`, `_invariants`) | copying a capacity-sized field at every output time cost ~0.5 ms, more than a step of a small batch | 1.7.4 | `benchmarks/throughput.py` |
 """
 from __future__ import annotations
 
-__all__ = ["patch_front_end", "instance_spread"]
+__all__ = ["patch_front_end", "instance_spread", "fork_options"]
 
 
 def patch_front_end() -> None:
@@ -62,6 +63,13 @@ def _cached_function_sources() -> None:
     from taichi.lang import kernel_impl
     if not hasattr(kernel_impl.getsourcelines, "cache_info"):
         kernel_impl.getsourcelines = functools.lru_cache(maxsize=None)(kernel_impl.getsourcelines)
+
+
+def fork_options(ti) -> dict:
+    """``ti.init`` options a Taichi fork needs to compile as the pinned Taichi does (the table)."""
+    if ti.__name__ == "taichi_forge":
+        return {"compile_tier": "balanced"}
+    return {}
 
 
 def instance_spread(n_active: int) -> int:
