@@ -3,9 +3,13 @@
 Importing tisolar does not start Taichi; :func:`tisolar.sim.backend.init` (called by the
 runners) does.
 """
-from .params import InstanceParams, ParamError, instances_from_table, preset, preset_names
+from .sim.taichi_choice import install as _choose_taichi
 
-from ._version import __version__
+_choose_taichi()        # before anything imports Taichi: upstream, or taichi-forge (TISOLAR_TAICHI)
+
+from .params import InstanceParams, ParamError, instances_from_table, preset, preset_names  # noqa: E402
+
+from ._version import __version__  # noqa: E402
 
 __all__ = ["InstanceParams", "ParamError", "instances_from_table", "preset", "preset_names",
            "simulate", "EnsembleStudy", "run_ensemble", "load", "Study", "__version__"]

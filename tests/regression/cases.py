@@ -105,7 +105,7 @@ TOLERANCE_FLOOR = 1e-12
 
 def platform_key() -> dict:
     """What decides the arithmetic bit for bit: CPU architecture and the vector extensions LLVM
-    targets, the OS, Taichi and NumPy."""
+    targets, the OS, Taichi (a fork named before its version) and NumPy."""
     import platform
 
     import numpy as np
@@ -120,7 +120,8 @@ def platform_key() -> dict:
         pass
     ext = [f for f in ("avx", "avx2", "fma", "avx512f", "avx512vl", "neon", "asimd") if f in flags]
     return {"machine": platform.machine(), "system": platform.system(), "cpu_extensions": " ".join(ext),
-            "taichi": ".".join(map(str, ti.__version__)) if isinstance(ti.__version__, tuple) else str(ti.__version__),
+            "taichi": ("" if ti.__name__ == "taichi" else ti.__name__ + " ")
+            + (".".join(map(str, ti.__version__)) if isinstance(ti.__version__, tuple) else str(ti.__version__)),
             "numpy": np.__version__}
 
 

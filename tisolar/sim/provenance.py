@@ -18,8 +18,9 @@ def _static() -> dict:
     from importlib import metadata
 
     from .._version import __version__
+    from .taichi_choice import chosen
     versions = {}
-    for pkg in ("taichi", "numpy", "pandas", "pyarrow", "scipy"):
+    for pkg in (chosen(), "numpy", "pandas", "pyarrow", "scipy"):
         try:
             versions[pkg] = metadata.version(pkg)
         except metadata.PackageNotFoundError:
