@@ -6,8 +6,17 @@ speed-up of 2 workers over 1, and that all runs give the same summary bit for bi
 cluster first runs a one-shard warm-up study so the timed run excludes the workers' Taichi
 start-up and (offline-cached) kernel compilation, which is reported separately.
 
+``--cold-workers``: instead, a worker's first shard on a fresh machine, before and after the
+driver ships its kernels (docs/scale-out.md, "Workers start warm"): two LocalClusters of
+``--workers`` processes whose Taichi caches start empty, one with ``warm_workers=False`` (each
+worker compiles on its first shard, as before) and one with the kernels shipped; the driver's
+kernel store starts empty too, so the driver's compile (cold) and a second study's (from the
+store) are shown apart. The compile mode is the environment's (``TISOLAR_COMPILE``, else the
+auto rule).
+
 Command:
     python benchmarks/scaleout.py [--instances 256] [--chunk 32] [--t-end 2.0] [--base IJ-T-M]
+    python benchmarks/scaleout.py --cold-workers [--workers 2] [--instances 32] [--chunk 4] [--t-end 0.5]
 """
 from __future__ import annotations
 
@@ -35,8 +44,12 @@ def main(argv=None):
     ap.add_argument("--t-end", type=float, default=2.0)
     ap.add_argument("--base", default="IJ-T-M")
     ap.add_argument("--threads-per-worker", type=int, default=1, help="Taichi CPU threads per worker")
+    ap.add_argument("--cold-workers", action="store_true", help="a fresh worker's first shard, before and after")
+    ap.add_argument("--workers", type=int, default=2, help="workers of the --cold-workers clusters")
     args = ap.parse_args(argv)
     import distributed
+    if args.cold_workers:
+        return cold_workers(distributed, args)
 
     from tisolar import run_ensemble
     study = _study(args.instances, args.chunk, args.t_end, args.base, "scaleout")
@@ -86,6 +99,43 @@ def main(argv=None):
     print(f"speed-up of 2 workers over 1: {one / two:.2f}×")
     same = all(summaries["local"].equals(summaries[k]) for k in (1, 2))
     print(f"summaries identical to the in-process run: {same}")
+
+
+def cold_workers(distributed, args) -> None:
+    import tempfile
+
+    from tisolar import run_ensemble
+    from tisolar.study.scaleout import DaskExecutor
+    from tisolar.study.shards import plan_study
+    os.environ["TISOLAR_KERNEL_STORE"] = tempfile.mkdtemp(prefix="tisolar-store-")
+    study = _study(args.instances, args.chunk, args.t_end, args.base, "cold")
+    rows = []
+    for warm in (False, True):
+        fresh = tempfile.mkdtemp(prefix="tisolar-fresh-worker-")
+        with distributed.LocalCluster(n_workers=args.workers, threads_per_worker=1, processes=True, host="127.0.0.1",
+                                      dashboard_address=None, env={"TI_OFFLINE_CACHE_FILE_PATH": fresh}) as cluster, \
+                distributed.Client(cluster) as client:
+            ex = DaskExecutor(arch="cpu", client=client, progress=False)
+            made = ex.ship_kernels(plan_study(study), [0]) if warm else None    # the driver's compile, timed apart
+            t0 = time.perf_counter()
+            res = run_ensemble(study, scheduler="dask", client=client, cpu_threads=args.threads_per_worker,
+                               progress=False, warm_workers=warm)
+            wall = time.perf_counter() - t0
+            again = ex.ship_kernels(plan_study(study), [0]) if warm else None   # a second study, same mesh
+        sh = res.shards
+        first = sh.groupby("worker")["setup_s"].idxmax()
+        rows.append(dict(kernels="shipped by the driver" if warm else "each worker compiles",
+                         driver_compile_s=made["seconds"] if warm else float("nan"), study_wall_s=wall,
+                         first_shard_setup_s=f"{sh.loc[first, 'setup_s'].min():.1f}–{sh.loc[first, 'setup_s'].max():.1f}",
+                         later_shard_setup_s=sh.drop(index=first)["setup_s"].median()))
+        if warm:
+            print(f"driver: bundle {made['bytes'] / 1e6:.2f} MB made in {made['seconds']:.1f} s (compiled: "
+                  f"{made['compiled']}); a second study took it from the store in {again['seconds']:.2f} s "
+                  f"(compiled: {again['compiled']})")
+    tab = pd.DataFrame(rows)
+    print(f"\n{args.instances} × {args.base}, {args.t_end} s, {args.chunk} per shard, {args.workers} workers with "
+          f"empty Taichi caches, compile mode {os.environ.get('TISOLAR_COMPILE') or 'auto'}")
+    print(tab.to_string(index=False, float_format=lambda v: f"{v:.2f}"))
 
 
 if __name__ == "__main__":

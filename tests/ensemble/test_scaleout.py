@@ -8,6 +8,7 @@ import subprocess
 import sys
 import threading
 import time
+from pathlib import Path
 
 import pandas as pd
 import pytest
@@ -26,9 +27,12 @@ def _study(n_preload: int, n_friction: int, chunk: int, t_end: float, name: str)
 
 
 @pytest.fixture(scope="module")
-def cluster():
+def cluster(tmp_path_factory):
+    # the workers start as on fresh machines: an empty Taichi cache of their own
+    fresh = tmp_path_factory.mktemp("fresh-worker-cache")
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
-                                  dashboard_address=None) as c, distributed.Client(c) as client:
+                                  dashboard_address=None, env={"TI_OFFLINE_CACHE_FILE_PATH": str(fresh)}) as c, \
+            distributed.Client(c) as client:
         yield c, client
 
 
@@ -58,6 +62,34 @@ def test_dask_run_gives_the_local_tables_bit_for_bit(cluster, tmp_path):
     assert (tmp_path / "dask" / "shards.csv").exists()
     text = "".join(lines)
     assert "3/3 shards, 6/6 instances" in text and "submitted to 2 Dask worker(s)" in text
+    assert "shipped to the workers" in text
+
+
+def test_workers_start_on_the_kernels_the_driver_shipped(cluster, tmp_path):
+    """Every worker's Taichi reads the bundle the driver made (not its own empty cache), the
+    bundle holds compiled kernels, and a second study on the same mesh takes them from the
+    driver's store instead of compiling again."""
+    from tisolar.sim import kernel_cache
+    from tisolar.study.scaleout import DaskExecutor
+    from tisolar.study.shards import plan_study
+    _, client = cluster
+    run_ensemble(_study(2, 1, chunk=1, t_end=0.1, name="ship"), out_dir=tmp_path / "a", scheduler="dask",
+                 client=client, progress=False)
+
+    def cache_path():
+        from taichi.lang import impl
+        return impl.current_cfg().offline_cache_file_path
+    paths = set(client.run(cache_path).values())
+    assert len(paths) == 1, paths
+    folder = Path(paths.pop())
+    assert folder.parent.name == "tisolar-kernels" and folder.name.startswith(
+        kernel_cache.bundle_key("cpu", "fast")), folder
+    assert list(folder.glob("*.tic")) or list(folder.glob("*/*.tic")), "the bundle holds no compiled kernel"
+    # the same mesh again: from the store, nothing compiled on the driver
+    plan = plan_study(_study(1, 2, chunk=1, t_end=0.1, name="again"))
+    ex = DaskExecutor(arch="cpu", client=client, progress=False)
+    again = ex.ship_kernels(plan, [0, 1])
+    assert again["shipped"] and not again["compiled"] and again["key"] == kernel_cache.bundle_key("cpu", "fast")
 
 
 def test_a_killed_worker_loses_no_instance(cluster, tmp_path):

@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import dataclasses
 import os
+import platform
 import socket
 import sys
 import threading
@@ -143,12 +144,15 @@ class DaskExecutor:
             cluster, all of the worker machine's cores otherwise).
         retries: re-runs of a shard whose task raised (a lost worker is handled by the
             scheduler independently of this).
+        warm_workers: compile the study's kernels once on the driver (or take them from its
+            kernel store, :mod:`tisolar.sim.kernel_cache`) and ship them to every worker
+            before its first shard, so no worker compiles (CPU only; docs/scale-out.md).
     """
 
     def __init__(self, *, arch: str, client=None, n_workers: int | None = None, cpu_threads: int | None = None,
-                 retries: int = 2, progress: bool = True, stream=None):
+                 retries: int = 2, progress: bool = True, stream=None, warm_workers: bool = True):
         self.distributed = require_distributed()
-        self.arch, self.retries, self.progress = arch, retries, progress
+        self.arch, self.retries, self.progress, self.warm_workers = arch, retries, progress, warm_workers
         self.stream = stream or sys.stderr
         self.owned = []
         self.threads = cpu_threads
@@ -160,8 +164,51 @@ class DaskExecutor:
             raise ValueError("n_workers applies to a LocalCluster started here, not to a given client")
         self.client = client
         self.futures = []
+        self.shipped: dict = {}
+
+    def _say(self, text: str) -> None:
+        if self.progress:
+            self.stream.write(text + "\n")
+            self.stream.flush()
+
+    def ship_kernels(self, plan: StudyPlan, pending: list[int]) -> dict:
+        """The study's kernels to every worker before its first shard (``warm_workers``): made
+        once on the driver into its kernel store, packed, and registered as a worker plugin
+        (:class:`tisolar.study.kernel_plugin.KernelBundle`). What it did, for the record."""
+        from ..sim import backend, kernel_cache
+        from .kernel_plugin import KernelBundle
+        name = plan.study.name
+        if not kernel_cache.shippable(self.arch):
+            self._say(f"[{name}] arch {self.arch!r}: each worker compiles its own kernels "
+                      "(a GPU's kernels are not made on the driver)")
+            return {"shipped": False}
+        # a worker's first shard decides its compile mode (backend.compile_mode), a full one here
+        mode = backend.compile_mode(None, work=plan.shard_count(pending[0]) * plan.study.t_end)
+        samples = {}
+        for k in pending:
+            p = plan.study.instances(plan.starts[k], 1)[0]
+            samples.setdefault(tuple(kernel_cache.mesh_key(p)), p)
+        key = kernel_cache.bundle_key(self.arch, mode)
+        folder = kernel_cache.store_dir(key)
+        t0 = time.perf_counter()
+        if kernel_cache.missing(folder, list(samples.values())):
+            self._say(f"[{name}] compiling the kernels once on this machine for every worker ({mode} mode, "
+                      f"{len(samples)} mesh(es); from a cold cache this takes minutes) …")
+        try:
+            compiled = kernel_cache.prime(folder, list(samples.values()), mode, self.arch)
+        except RuntimeError as e:       # the study itself may still run: each worker compiles then
+            self._say(f"[{name}] warning: {e}; each worker compiles its own kernels")
+            return {"shipped": False, "error": str(e)}
+        blob = kernel_cache.pack(folder)
+        self.client.register_plugin(KernelBundle(key, blob, platform.machine()), name=f"tisolar-kernels-{key}")
+        wall = time.perf_counter() - t0
+        self._say(f"[{name}] kernels {'compiled' if compiled else 'taken from ' + str(folder)} and shipped to "
+                  f"the workers: {len(blob) / 1e6:.1f} MB, {wall:.1f} s")
+        return {"shipped": True, "compiled": compiled, "bytes": len(blob), "seconds": wall, "key": key}
 
     def map(self, plan: StudyPlan, pending: list[int]) -> Iterator[Shard]:
+        if self.warm_workers and pending:
+            self.shipped = self.ship_kernels(plan, pending)
         # the parameter table is not needed on the workers (they get their instances)
         light = dataclasses.replace(plan.study, params=plan.study.params.iloc[:0], source="")
         token = uuid.uuid4().hex[:8]
