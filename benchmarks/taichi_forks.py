@@ -6,8 +6,8 @@ virtual environment of its own with the same NumPy, pandas, SciPy, Matplotlib an
 this one; tisolar is taken from this checkout (``PYTHONPATH``). taichi-forge is reached as
 users reach it, through tisolar's own choice (``TISOLAR_TAICHI=taichi-forge``,
 ``tisolar/sim/taichi_choice.py``); gstaichi, which tisolar does not offer, through the same
-kind of alias written into its venv (``_ALIAS``: every ``taichi.X`` is the fork's ``X``, one
-module object each). The code under test is the same bytes for all three.
+alias (``taichi_choice.alias``: every ``taichi.X`` is the fork's ``X``, one module object each)
+named by a start-up file in its venv. The code under test is the same bytes for all three.
 
 Measured for each Taichi, the three alternated so that they share the machine's load:
 - **cold fast**: a new process with an empty offline cache, ``TISOLAR_COMPILE=fast``, Model III
@@ -49,29 +49,6 @@ DISTS = {  # name: (requirement, import name)
     "taichi-forge": ("taichi-forge==0.7.0", "taichi_forge"),
     "gstaichi": ("gstaichi==4.6.0", "gstaichi"),
 }
-_ALIAS = '''"""`import taichi` (and every `taichi.X`) resolves to a fork's package, one module each."""
-import importlib, importlib.abc, importlib.util, sys
-
-
-class _Alias(importlib.abc.MetaPathFinder, importlib.abc.Loader):
-    def __init__(self, real):
-        self.real = real
-
-    def find_spec(self, name, path, target=None):
-        if name == "taichi" or name.startswith("taichi."):
-            return importlib.util.spec_from_loader(name, self, is_package=True)
-        return None
-
-    def create_module(self, spec):
-        return importlib.import_module(self.real + spec.name[len("taichi"):])
-
-    def exec_module(self, module):
-        pass
-
-
-def install(real):
-    sys.meta_path.insert(0, _Alias(real))
-'''
 SAME_AS_HERE = ("numpy", "pandas", "scipy", "matplotlib", "pyarrow", "pytest")
 
 
@@ -92,9 +69,10 @@ def setup(venvs: Path, names) -> None:
         site = subprocess.run([str(py), "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"],
                               capture_output=True, text=True, check=True).stdout.strip()
         if module != "taichi" and name not in CHOICES:
-            (Path(site) / "_tisolar_taichi_alias.py").write_text(_ALIAS)
+            # tisolar's own alias, named by a start-up file (the checkout is on PYTHONPATH then)
             (Path(site) / "zz_tisolar_taichi_alias.pth").write_text(
-                f"import _tisolar_taichi_alias as a; a.install({module!r})\n")
+                "import importlib.util as u; u.find_spec('tisolar') and "
+                f"__import__('tisolar.sim.taichi_choice', fromlist=['alias']).alias({module!r})\n")
         print(f"{name}: {req} in {venvs / name}", flush=True)
 
 

@@ -15,6 +15,15 @@ def _run(code: str, env_extra: dict, cwd=None):
                           text=True, timeout=120, cwd=cwd)
 
 
+def _stand_in_fork(root):
+    """A stand-in fork package, ``taichi_forge`` with a submodule, for the child's path only."""
+    fork = root / "taichi_forge"
+    (fork / "lang").mkdir(parents=True)
+    (fork / "__init__.py").write_text("__version__ = (0, 0, 1)\n")
+    (fork / "lang" / "__init__.py").write_text("")
+    (fork / "lang" / "impl.py").write_text("WHO = 'fork'\n")
+
+
 def test_an_invalid_choice_is_refused_at_import():
     r = _run("import tisolar", {"TISOLAR_TAICHI": "taichi-nightly"})
     assert r.returncode and "TISOLAR_TAICHI = 'taichi-nightly' is invalid: allowed taichi, taichi-forge, auto" in r.stderr
@@ -41,12 +50,7 @@ def test_upstream_is_chosen_by_default_without_forge_and_taichi_is_not_started()
 
 
 def test_a_taichi_imported_before_tisolar_decides_auto_and_contradicts_an_explicit_choice(tmp_path):
-    # a stand-in fork package: `taichi_forge` with a submodule, on the path of the child only
-    fork = tmp_path / "taichi_forge"
-    (fork / "lang").mkdir(parents=True)
-    (fork / "__init__.py").write_text("__version__ = (0, 0, 1)\n")
-    (fork / "lang" / "__init__.py").write_text("")
-    (fork / "lang" / "impl.py").write_text("WHO = 'fork'\n")
+    _stand_in_fork(tmp_path)
     code = """
         import taichi, tisolar
         from tisolar.sim import taichi_choice
@@ -60,11 +64,7 @@ def test_a_taichi_imported_before_tisolar_decides_auto_and_contradicts_an_explic
 
 
 def test_the_alias_makes_every_taichi_module_the_forks_own(tmp_path):
-    fork = tmp_path / "taichi_forge"
-    (fork / "lang").mkdir(parents=True)
-    (fork / "__init__.py").write_text("__version__ = (0, 0, 1)\n")
-    (fork / "lang" / "__init__.py").write_text("")
-    (fork / "lang" / "impl.py").write_text("WHO = 'fork'\n")
+    _stand_in_fork(tmp_path)
     r = _run("""
         import sys, tisolar
         from tisolar.sim import taichi_choice

@@ -19,7 +19,7 @@ import importlib.util
 import os
 import sys
 
-__all__ = ["ENV", "CHOICES", "install", "chosen", "distribution_version"]
+__all__ = ["ENV", "CHOICES", "install", "alias", "chosen", "distribution_version"]
 
 ENV = "TISOLAR_TAICHI"
 CHOICES = {"taichi": "taichi", "taichi-forge": "taichi_forge"}
@@ -79,10 +79,15 @@ def install() -> str:
         if loaded is not None and loaded.__name__ != real:
             raise ImportError(f"{ENV}={want}, but upstream taichi was imported before tisolar: import tisolar "
                               f"first, or set {ENV}=taichi")
-        if not any(isinstance(f, _Alias) for f in sys.meta_path):
-            sys.meta_path.insert(0, _Alias(real))
+        alias(real)
     _CHOSEN = want
     return want
+
+
+def alias(real: str) -> None:
+    """Make ``import taichi`` (and ``taichi.X``) answer with the package ``real`` in this process."""
+    if not any(isinstance(f, _Alias) for f in sys.meta_path):
+        sys.meta_path.insert(0, _Alias(real))
 
 
 def chosen() -> str:
