@@ -115,7 +115,8 @@ def cold_workers(distributed, args) -> None:
         with distributed.LocalCluster(n_workers=args.workers, threads_per_worker=1, processes=True, host="127.0.0.1",
                                       dashboard_address=None, env={"TI_OFFLINE_CACHE_FILE_PATH": fresh}) as cluster, \
                 distributed.Client(cluster) as client:
-            ex = DaskExecutor(arch="cpu", client=client, progress=False)
+            # the threads the study gives its workers: Taichi's cache keys hold them
+            ex = DaskExecutor(arch="cpu", client=client, cpu_threads=args.threads_per_worker, progress=False)
             made = ex.ship_kernels(plan_study(study), [0]) if warm else None    # the driver's compile, timed apart
             t0 = time.perf_counter()
             res = run_ensemble(study, scheduler="dask", client=client, cpu_threads=args.threads_per_worker,

@@ -182,3 +182,64 @@ def test_cli_rejects_dask_options_without_the_dask_scheduler(tmp_path, capsys):
     study.write_text('base = "IJ-M"\nt_end = 0.2\n[grid]\npreload_angle = [2.0]\n')
     assert main(["ensemble", str(study), "--out", str(tmp_path / "p"), "--address", "tcp://127.0.0.1:1"]) == 2
     assert "need --scheduler dask" in capsys.readouterr().err
+
+
+_NO_COMPILE = r"""
+import sys, tempfile
+from pathlib import Path
+import distributed
+sys.path.insert(0, sys.argv[1])
+from test_scaleout import _study
+from tisolar import run_ensemble
+
+fresh = Path(tempfile.mkdtemp(prefix="fresh-worker-cache-"))
+with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=True, host="127.0.0.1",
+                              dashboard_address=None, env={"TI_OFFLINE_CACHE_FILE_PATH": str(fresh)}) as c, \
+        distributed.Client(c) as client:
+    run_ensemble(_study(2, 1, chunk=1, t_end=0.1, name="nocompile"), scheduler="dask", client=client, progress=False)
+    from taichi.lang import impl
+    folder = Path(client.run(lambda: impl.current_cfg().offline_cache_file_path).popitem()[1])
+    shipped = sorted(p.name for p in folder.glob("*.tic"))
+# the worker has exited: Taichi writes what it compiled into its cache folder as it ends
+print(len(shipped), sorted(p.name for p in folder.glob("*.tic")) == shipped, list(fresh.iterdir()) == [])
+"""
+
+
+def test_a_worker_on_shipped_kernels_compiles_none():
+    """Run last (the driver's store is warm by then): a worker started with an empty cache runs
+    on the bundle, and when it ends — when Taichi writes every kernel it compiled into its
+    cache folder — the bundle has gained no kernel and the empty cache stayed empty."""
+    r = subprocess.run([sys.executable, "-c", _NO_COMPILE, os.path.dirname(__file__)], capture_output=True,
+                       text=True, timeout=600)
+    assert r.returncode == 0, r.stderr[-3000:]
+    count, unchanged, fresh_empty = r.stdout.strip().splitlines()[-1].split()
+    assert int(count) > 0 and unchanged == "True" and fresh_empty == "True", r.stdout[-2000:]
+
+
+def test_the_kernels_are_made_for_the_threads_the_workers_run_on(monkeypatch):
+    """Taichi's cache keys hold the CPU threads (a kernel cached for 2 threads is compiled again
+    for 1): the driver makes the bundle for the threads it gives the workers, or for each
+    worker's own count where it gives none."""
+    from tisolar.sim import kernel_cache
+    from tisolar.study.scaleout import DaskExecutor
+    from tisolar.study.shards import plan_study
+    made = []
+    monkeypatch.setattr(kernel_cache, "prime", lambda folder, samples, mode, threads, arch="cpu": made.append(threads))
+    monkeypatch.setattr(kernel_cache, "pack", lambda folder: b"bundle")
+
+    class Client:
+        plugins = []
+
+        def run(self, fn):
+            return {"tcp://a": fn(), "tcp://b": 3}
+
+        def register_plugin(self, plugin, name):
+            self.plugins.append(name)
+
+    plan = plan_study(_study(1, 1, chunk=1, t_end=0.1, name="threads"))
+    DaskExecutor(arch="cpu", client=Client(), cpu_threads=1, progress=False).ship_kernels(plan, [0])
+    assert made == [1]
+    made.clear()
+    monkeypatch.setenv("TISOLAR_CPU_THREADS", "5")
+    DaskExecutor(arch="cpu", client=Client(), progress=False).ship_kernels(plan, [0])
+    assert made == [3, 5] and len(Client.plugins) == 2

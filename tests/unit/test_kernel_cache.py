@@ -19,13 +19,15 @@ def test_the_key_names_what_decides_the_compiled_code():
 def test_a_mesh_is_missing_until_the_marker_lists_it(tmp_path, monkeypatch):
     a = preset("CJ-M")
     b = a.replace({"panel.elem_count": 4})
-    assert kernel_cache.mesh_key(a) != kernel_cache.mesh_key(b)
-    assert kernel_cache.missing(tmp_path, [a, b]) == [a, b]
-    (tmp_path / "tisolar-primed.json").write_text(json.dumps([kernel_cache.mesh_key(a)]))
-    assert kernel_cache.missing(tmp_path, [a, b]) == [b]
+    assert kernel_cache.mesh_key(a, 2) != kernel_cache.mesh_key(b, 2)
+    assert kernel_cache.missing(tmp_path, [a, b], 2) == [a, b]
+    (tmp_path / "tisolar-primed.json").write_text(json.dumps([kernel_cache.mesh_key(a, 2)]))
+    assert kernel_cache.missing(tmp_path, [a, b], 2) == [b]
+    # Taichi keys its cache by the CPU threads too: kernels for 2 threads do not serve 1
+    assert kernel_cache.missing(tmp_path, [a], 1) == [a]
     # the capacity is part of the engine: another capacity is another mesh
     monkeypatch.setenv("TISOLAR_CAPACITY", "64")
-    assert kernel_cache.missing(tmp_path, [a]) == [a]
+    assert kernel_cache.missing(tmp_path, [a], 2) == [a]
 
 
 def test_pack_and_unpack_once_per_machine(tmp_path):

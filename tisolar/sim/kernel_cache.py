@@ -71,12 +71,14 @@ def shippable(arch: str) -> bool:
     return arch == "cpu"
 
 
-def mesh_key(params) -> list[int]:
+def mesh_key(params, threads: int) -> list[int]:
     """The engine an instance needs, as the marker records it: its :class:`Dims`, the capacity
-    (``TISOLAR_CAPACITY``) included, since the kernels are compiled for the field shapes."""
+    (``TISOLAR_CAPACITY``) included, since the kernels are compiled for the field shapes; and
+    the CPU threads, which Taichi's cache keys hold (a kernel cached for 2 threads is compiled
+    again for 1)."""
     from .engine import capacity
     from .model import batch_dims
-    return [int(v) for v in batch_dims([params], capacity())]
+    return [int(v) for v in batch_dims([params], capacity())] + [int(threads)]
 
 
 def _primed(folder: Path) -> list:
@@ -84,23 +86,26 @@ def _primed(folder: Path) -> list:
     return json.loads(marker.read_text()) if marker.exists() else []
 
 
-def missing(folder: Path, samples: list) -> list:
-    """The samples (one InstanceParams per mesh) whose kernels ``folder`` does not hold yet."""
+def missing(folder: Path, samples: list, threads: int) -> list:
+    """The samples (one InstanceParams per mesh) whose kernels for ``threads`` CPU threads
+    ``folder`` does not hold yet."""
     done = _primed(folder)
-    return [p for p in samples if mesh_key(p) not in done]
+    return [p for p in samples if mesh_key(p, threads) not in done]
 
 
-def prime(folder: Path, samples: list, mode: str, arch: str = "cpu") -> bool:
-    """Compile the kernels of ``samples`` (one InstanceParams per mesh) into ``folder`` in a child
-    process, unless the marker says they are there. True if it ran the child."""
+def prime(folder: Path, samples: list, mode: str, threads: int, arch: str = "cpu") -> bool:
+    """Compile the kernels of ``samples`` (one InstanceParams per mesh) for Taichi on ``threads``
+    CPU threads into ``folder`` in a child process, unless the marker says they are there. True
+    if it ran the child."""
     folder.mkdir(parents=True, exist_ok=True)
-    todo = missing(folder, samples)
+    todo = missing(folder, samples, threads)
     if not todo:
         return False
     import pickle
     with tempfile.NamedTemporaryFile("wb", suffix=".pkl", delete=False) as f:
         pickle.dump(todo, f)
-    env = dict(os.environ, TI_OFFLINE_CACHE_FILE_PATH=str(folder), TISOLAR_COMPILE=mode)
+    env = dict(os.environ, TI_OFFLINE_CACHE_FILE_PATH=str(folder), TISOLAR_COMPILE=mode,
+               TISOLAR_CPU_THREADS=str(int(threads)))
     try:
         r = subprocess.run([sys.executable, "-c", _PRIME, f.name, arch], env=env, capture_output=True, text=True)
     finally:
@@ -108,7 +113,7 @@ def prime(folder: Path, samples: list, mode: str, arch: str = "cpu") -> bool:
     if r.returncode:
         tail = r.stderr.strip().splitlines()[-1] if r.stderr.strip() else f"exit {r.returncode}"
         raise RuntimeError(f"compiling the kernels into {folder} failed: {tail}")
-    (folder / _MARKER).write_text(json.dumps(_primed(folder) + [mesh_key(p) for p in todo]))
+    (folder / _MARKER).write_text(json.dumps(_primed(folder) + [mesh_key(p, threads) for p in todo]))
     _prune(folder.parent, keep=STORE_KEEP)
     return True
 

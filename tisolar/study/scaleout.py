@@ -58,6 +58,11 @@ def dask_shard_task(study, params, index: int, first: int, arch: str, cpu_thread
                          worker=f"{socket.gethostname()}:{os.getpid()}")
 
 
+def _taichi_threads() -> int:
+    """The CPU threads a worker's Taichi will run on (``backend.init``'s default)."""
+    return int(os.environ.get("TISOLAR_CPU_THREADS") or os.cpu_count() or 1)
+
+
 def parse_address(address: str) -> tuple[str, str, int]:
     """``(scheme, host, port)`` of a scheduler address, or a ConnectionError naming the form."""
     from urllib.parse import urlsplit
@@ -187,18 +192,23 @@ class DaskExecutor:
         samples = {}
         for k in pending:
             p = plan.study.instances(plan.starts[k], 1)[0]
-            samples.setdefault(tuple(kernel_cache.mesh_key(p)), p)
+            samples.setdefault(tuple(kernel_cache.mesh_key(p, 1)), p)
+        samples = list(samples.values())
+        # Taichi's cache keys hold the CPU threads: the workers' own count, asked where not set
+        threads = {self.threads} if self.threads else set(self.client.run(_taichi_threads).values())
         key = kernel_cache.bundle_key(self.arch, mode)
         folder = kernel_cache.store_dir(key)
         t0 = time.perf_counter()
-        if kernel_cache.missing(folder, list(samples.values())):
+        if any(kernel_cache.missing(folder, samples, t) for t in threads):
             self._say(f"[{name}] compiling the kernels once on this machine for every worker ({mode} mode, "
-                      f"{len(samples)} mesh(es); from a cold cache this takes minutes) …")
+                      f"{len(samples)} mesh(es), {'/'.join(map(str, sorted(threads)))} thread(s); from a cold "
+                      "cache this takes minutes) …")
         try:
-            compiled = kernel_cache.prime(folder, list(samples.values()), mode, self.arch)
+            compiled = [kernel_cache.prime(folder, samples, mode, t, self.arch) for t in sorted(threads)]
         except RuntimeError as e:       # the study itself may still run: each worker compiles then
             self._say(f"[{name}] warning: {e}; each worker compiles its own kernels")
             return {"shipped": False, "error": str(e)}
+        compiled = any(compiled)
         blob = kernel_cache.pack(folder)
         self.client.register_plugin(KernelBundle(key, blob, platform.machine()), name=f"tisolar-kernels-{key}")
         wall = time.perf_counter() - t0
