@@ -64,8 +64,8 @@ def init(arch: str = "cpu", *, debug: bool = False, cpu_threads: int | None = No
     if arch not in ARCHES:
         raise ValueError(f"arch = {arch!r} is invalid: allowed {', '.join(ARCHES)}")
     archs = {"cpu": ti.cpu, "cuda": ti.cuda, "vulkan": ti.vulkan, "gpu": ti.gpu}
-    if cpu_threads is None and os.environ.get("TISOLAR_CPU_THREADS"):
-        cpu_threads = int(os.environ["TISOLAR_CPU_THREADS"])
+    if cpu_threads is None:
+        cpu_threads = env_cpu_threads()
     extra = {}
     if cpu_threads is not None:
         if cpu_threads < 1:
@@ -80,6 +80,12 @@ def init(arch: str = "cpu", *, debug: bool = False, cpu_threads: int | None = No
             debug=debug, log_level=ti.WARN, **extra)
     _ARCH = arch
     _COMPILE = mode
+
+
+def env_cpu_threads() -> int | None:
+    """The CPU threads ``TISOLAR_CPU_THREADS`` asks for, or None (Taichi's default: all cores)."""
+    text = os.environ.get("TISOLAR_CPU_THREADS")
+    return int(text) if text else None
 
 
 def current_arch() -> str | None:

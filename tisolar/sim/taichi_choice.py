@@ -67,8 +67,7 @@ def install() -> str:
     if want == "auto":
         # a Taichi imported before tisolar decides; else the fork if it is installed
         if loaded is not None:
-            want = "taichi" if loaded.__name__ == "taichi" else next(
-                (d for d, m in CHOICES.items() if m == loaded.__name__), "taichi")
+            want = next((d for d, m in CHOICES.items() if m == loaded.__name__), "taichi")
         else:
             want = "taichi-forge" if _available("taichi_forge") else "taichi"
     real = CHOICES[want]

@@ -59,8 +59,9 @@ def dask_shard_task(study, params, index: int, first: int, arch: str, cpu_thread
 
 
 def _taichi_threads() -> int:
-    """The CPU threads a worker's Taichi will run on (``backend.init``'s default)."""
-    return int(os.environ.get("TISOLAR_CPU_THREADS") or os.cpu_count() or 1)
+    """The CPU threads a worker's Taichi will run on when the study sets none (``backend.init``)."""
+    from ..sim.backend import env_cpu_threads
+    return env_cpu_threads() or os.cpu_count() or 1
 
 
 def parse_address(address: str) -> tuple[str, str, int]:
@@ -169,7 +170,6 @@ class DaskExecutor:
             raise ValueError("n_workers applies to a LocalCluster started here, not to a given client")
         self.client = client
         self.futures = []
-        self.shipped: dict = {}
 
     def _say(self, text: str) -> None:
         if self.progress:
@@ -218,7 +218,7 @@ class DaskExecutor:
 
     def map(self, plan: StudyPlan, pending: list[int]) -> Iterator[Shard]:
         if self.warm_workers and pending:
-            self.shipped = self.ship_kernels(plan, pending)
+            self.ship_kernels(plan, pending)
         # the parameter table is not needed on the workers (they get their instances)
         light = dataclasses.replace(plan.study, params=plan.study.params.iloc[:0], source="")
         token = uuid.uuid4().hex[:8]
