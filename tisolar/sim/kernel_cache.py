@@ -10,8 +10,9 @@ none, so without this every worker of a cluster compiles the same kernels on its
 :data:`STORE_KEEP` most recent). :func:`prime` fills it
 for a study's meshes in a child process (Taichi's cache path is fixed when a process starts
 Taichi, and the driver need not start it at all), once: a marker lists the meshes primed, so a
-later study on the same meshes costs nothing here. :func:`pack` makes it a tar.gz of a few MB
-(1–3 MB a mesh and mode, measured), :func:`unpack` puts it where a worker's Taichi will look.
+later study on the same meshes costs nothing here. :func:`pack` makes it a small tar.gz (one
+mesh, fast mode, one thread count: 3.2 MB of cache, 0.46 MB packed, measured), :func:`unpack`
+puts it where a worker's Taichi will look.
 
 Taichi's CPU cache holds LLVM modules, compiled to the machine's code when loaded, so a bundle
 serves any machine of the same architecture with the same Taichi; a GPU arch's bundle is made
