@@ -298,8 +298,12 @@ class IntegratorParams(_Section):
     dt_min: float = param(1.0e-7, "s", "smallest step before the instance is marked failed", lo=1e-12, hi=1.0,
                           kernel=True)
     rho_inf: float = param(0.9, "-", "spectral radius at infinity ρ∞", lo=0.0, hi=1.0)
-    newton_tol: float = param(1.0e-10, "-", "Newton tolerance on max|Δq| / max(1, max|q|)", lo=1e-15, hi=1e-2,
-                              kernel=True)
+    newton_tol: float = param(1.0e-10, "-", "Newton tolerance relative to max(1, max|q|), on the measure "
+                              "newton_stop names", lo=1e-15, hi=1e-2, kernel=True)
+    newton_stop: str = param("correction", "-", "when Newton stops: correction (the last correction "
+                             "max|Δq| ≤ newton_tol · max(1, max|q|)) | contraction (the error the corrections' "
+                             "contraction θ predicts for the iterate, θ/(1 − θ) max|Δq|, within the same bound; "
+                             "Hairer & Wanner IV.8)", choices=("correction", "contraction"), kernel=True)
     newton_max_iter: int = param(12, "-", "Newton iterations before the step is retried with dt/2", lo=1, hi=100,
                                  kernel=True)
     adaptive: bool = param(False, "-", "per-instance step control by the local error of the pin–sleeve motion",

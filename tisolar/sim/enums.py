@@ -42,6 +42,13 @@ class LinearSolver(IntEnum):
     DENSE = 1
 
 
+class NewtonStop(IntEnum):
+    """``integrator.newton_stop``: Newton stops on the last correction, or on the error that
+    the corrections' contraction predicts for the iterate it leaves."""
+    CORRECTION = 0
+    CONTRACTION = 1
+
+
 class ThermalCoupling(IntEnum):
     """``thermal.coupling``: the structure reads the thermal loads interpolated over the
     multirate thermal step, or held at the step's end over the whole step (staggered)."""

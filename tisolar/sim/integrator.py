@@ -23,7 +23,7 @@ import taichi as ti
 
 from .taichi_workarounds import instance_spread
 from .dims import Dims
-from .enums import FailReason, JointKind, Status, ThermalMode
+from .enums import FailReason, JointKind, NewtonStop, Status, ThermalMode
 from .model import Model
 from .state import State
 from .system.assembly import Assembly
@@ -199,6 +199,11 @@ class GeneralizedAlpha:
                     reason = FailReason.NON_FINITE_STATE
                     it = max_iter
                 elif dmax <= p.integrator_newton_tol * qmax:
+                    ok = 1
+                elif (p.integrator_newton_stop == NewtonStop.CONTRACTION and dmax < d_prev
+                      and dmax * dmax <= p.integrator_newton_tol * qmax * (d_prev - dmax)):
+                    # θ = dmax / d_prev: the iterate is within θ/(1 − θ)·dmax of the solution
+                    # (a contraction's geometric tail), so the next correction is not needed
                     ok = 1
                 elif reuse == 1 and d_prev > 0.0 and dmax > _REUSE_CONTRACTION * d_prev:
                     reuse = 0       # stale matrix converging too slowly: rebuild it

@@ -18,7 +18,7 @@ import dataclasses
 import math
 from typing import Callable, NamedTuple
 
-from .enums import (JointKind, LinearSolver, PenumbraShape, ReferenceKind,
+from .enums import (JointKind, LinearSolver, NewtonStop, PenumbraShape, ReferenceKind,
                     ThermalCoupling, ThermalMode)
 from ..params.instance import InstanceParams
 from ..params.sections import SECTION_TYPES
@@ -32,7 +32,7 @@ PLAIN_PATHS = tuple(f"{section}.{f.name}" for section, cls in SECTION_TYPES.item
 
 ENUMS = {"joint.kind": JointKind, "thermal.load": ThermalMode, "controller.reference": ReferenceKind,
          "thermal.penumbra_shape": PenumbraShape, "integrator.linear_solver": LinearSolver,
-         "thermal.coupling": ThermalCoupling}
+         "thermal.coupling": ThermalCoupling, "integrator.newton_stop": NewtonStop}
 """Choice-valued fields → the enum whose member names are their choices, upper-cased."""
 
 
