@@ -10,7 +10,8 @@ torque, the PD controller as coordinate spring-dampers, κ_T by a pre-step funct
 each cable's referenceCurvature; modified Newton, absolute tolerance 1e-6, and each of the
 linear-solver settings of ``tisolar.validation.peer_common.SOLVERS`` (dense at a relative
 tolerance of 1e-10, Exudyn's defaults, Eigen's sparse LU at 1e-8); serially and on a pool of as
-many processes as cores. The first build (spring and latch as three LoadCoordinate user
+many processes as cores. tisolar runs each of its Newton stopping tests (``integrator.newton_stop``:
+the last correction, the default, and the contraction estimate). The first build (spring and latch as three LoadCoordinate user
 functions with a numerical load Jacobian) is kept as a row.
 
 Each code runs at several steps; the accuracy of each run is its max |Δθ| and max |Δtip y|
@@ -37,6 +38,9 @@ sys.path.insert(0, str(Path(__file__).parents[1] / "studies" / "validation"))
 TARGET_THETA, TARGET_TIP = 1e-5, 1e-4
 H_REF = 2.5e-4
 """The step of each code's step-converged run of itself [s]."""
+NEWTON_STOPS = ("correction", "contraction")
+"""tisolar's settings, measured like Exudyn's solver settings: ``integrator.newton_stop`` (its
+reference run at H_REF stops on the correction, the tighter)."""
 
 
 def _exudyn_one(sunrise: float, t_sim: float, h: float, build: str, solver: str = "dense"):
@@ -70,7 +74,8 @@ def main(argv=None):
     params = [peer.case_params("B", t_sim).replace({"thermal.sunrise_time": sunrise[k % len(sunrise)]})
               for k in range(args.n)]
     simulate(params[:1], t_end=0.01)                                        # compile / load
-    mine_ref = simulate(params[0].replace({"integrator.dt": H_REF}), t_end=t_sim, output_dt=0.01).instance(0)
+    mine_ref = simulate(params[0].replace({"integrator.dt": H_REF, "integrator.newton_stop": "correction"}),
+                        t_end=t_sim, output_dt=0.01).instance(0)
     refs = {"tisolar": (mine_ref["t"], mine_ref["body_theta"], mine_ref["tip_y"])}
     t_ex, tip_ex, th_ex = _exudyn_one(sunrise[0], t_sim, H_REF, "fast", "dense")
     refs["Exudyn"] = (t_ex, th_ex, tip_ex)
@@ -97,11 +102,12 @@ def main(argv=None):
     rows.insert(0, ("Exudyn serial, dense", steps[0], 2 * t_sim / (time.perf_counter() - t0),
                     *error(serial[0][0], serial[0][2], serial[0][1], "Exudyn")))
     for h in steps:
-        ps = [p.replace({"integrator.dt": h}) for p in params]
-        res = simulate(ps, t_end=t_sim, output_dt=0.01)
-        mine = res.instance(0)
-        rows.append((f"tisolar, one batch of {args.n}", h, args.n * t_sim / res.wall_time,
-                     *error(mine["t"], mine["body_theta"], mine["tip_y"], "tisolar")))
+        for stop in NEWTON_STOPS:
+            ps = [p.replace({"integrator.dt": h, "integrator.newton_stop": stop}) for p in params]
+            res = simulate(ps, t_end=t_sim, output_dt=0.01)
+            mine = res.instance(0)
+            rows.append((f"tisolar, one batch of {args.n}, Newton stop: {stop}", h,
+                         args.n * t_sim / res.wall_time, *error(mine["t"], mine["body_theta"], mine["tip_y"], "tisolar")))
 
     def best(prefix):
         ok = [r for r in rows if r[0].startswith(prefix) and "first build" not in r[0]

@@ -1,0 +1,313 @@
+"""Instances in vector lanes, measured on the real step before it is built (issue 27, item 1).
+
+The design notes' prototype (../shared/proto/simd_lanes.py) ran an ANCF-*like* axial force
+3.0–3.4× faster with 4–8 instances as the lanes of ``ti.Vector``s. This benchmark asks the
+same of the parts a stepping instance really spends its time in, on a state taken from a
+running IJ-T-M batch:
+
+* **the panel's residual** — the part of ``Assembly.panel`` a reused-matrix Newton iteration
+  runs (``with_matrix = 0``): the 8 elements' exact-curvature forces at 5 Gauss points and the
+  consistent mass times q̈, every formula in the order ``kernels/ancf.py`` writes it;
+* **the structured re-solve** — ``bordered_tridiagonal_resolve`` with the stored factors and
+  pivots (the row exchanges per lane by ``ti.select`` instead of a branch);
+* **the tangent and the factorisation** are not rewritten: with Jacobian reuse they run once
+  per ~100 steps (the run's factorisations per step are printed), so their lanes would buy
+  at most that share.
+
+Each part runs as (a) today's code — the engine's own function, one instance per loop
+iteration; (b) the lane code at L = 1 (the same source with one-lane vectors: what the
+restructuring alone buys); (c) the lane code at L = 4 and 8. Every lane result is checked
+against (a), bit for bit. The last lines put the parts' gains into a whole step by the
+shares ``benchmarks/profile_step.py`` measures (Amdahl).
+
+Command:
+    python benchmarks/lanes.py [--n 1024] [--repeat 30] [--lanes 4,8] [--a32 pow|sqrt]
+"""
+
+import argparse
+import math
+import os
+import time
+
+import numpy as np
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--n", type=int, default=1024, help="instances (≤ the engine capacity, a multiple of every L)")
+    ap.add_argument("--repeat", type=int, default=30)
+    ap.add_argument("--lanes", default="4,8")
+    ap.add_argument("--a32", choices=("pow", "sqrt"), default="pow",
+                    help="|r′|⁻³ in the lane code as the engine writes it (pow, a libm call) or as 1/(a√a) "
+                         "(vectorisable; then not bit for bit)")
+    args = ap.parse_args(argv)
+    import tisolar  # noqa: F401  (first: it names the Taichi in use, tisolar/sim/taichi_choice.py)
+    import taichi as ti
+
+    from tisolar import preset
+    from tisolar.sim.engine import get_engine
+    from tisolar.sim.integrator import MODE_STEP
+    from tisolar.sim.kernels.ancf import GAUSS_W, GAUSS_XI
+    from tisolar.sim.kernels.layout import node_base
+    from tisolar.sim.kernels.linalg import ROOT_SIZE, bordered_tridiagonal_factor, bordered_tridiagonal_resolve, root_index
+
+    lanes = [int(x) for x in args.lanes.split(",")]
+    cap = int(os.environ.get("TISOLAR_CAPACITY", "1024"))
+    n = min(args.n, cap)                  # today's code runs on the engine's own fields
+    params = [preset("IJ-T-M", {"thermal.sunrise_time": 0.03 * (k % 10),
+                                "spring.preload_angle": (0.7 + 0.1 * (k % 7) / 7) * math.pi}) for k in range(n)]
+    eng = get_engine(params)
+    ig, st, ws, model = eng.integrator, eng.state, eng.workspace, eng.model
+    ne, nq, ns = ig.n_elem, ig.nq, ig.ns
+    ig.initialize()
+    ig.advance(0.3)                       # a state in the middle of the sunrise and the drive
+    h, t = 8e-3, 0.3
+    s = h * h * 0.3                       # of the order of h²β: only the cost matters here
+    factorisations = float(st.jac_count.to_numpy()[:n].sum())
+    attempted = float(st.step_count.to_numpy()[:n].sum() + st.reject_count.to_numpy()[:n].sum())
+
+    @ti.kernel
+    def assemble_and_factor():
+        for i in range(n):
+            ig.assembly.assemble(i, t, 1.0, h * 0.5, s, s, 1.0, MODE_STEP, 1)
+            bordered_tridiagonal_factor(st.mat, st.pivots, i, ne, nq)
+
+    @ti.kernel
+    def panel_today():
+        # the residual path of a reused-matrix iteration: Assembly.panel with with_matrix = 0
+        for i in range(n):
+            for r in range(ns):
+                ws.rhs[i, r] = 0.0
+            ig.assembly.panel(i, 1.0, s, s, 1.0, 0)
+
+    @ti.kernel
+    def resolve_today():
+        for i in range(n):
+            bordered_tridiagonal_resolve(st.mat, ws.rhs, st.pivots, i, ne, nq)
+
+    assemble_and_factor()
+    q_np, acc_np = st.q.to_numpy()[:n, :nq], st.acc.to_numpy()[:n, :nq]
+    load_np = ws.elem_load.to_numpy()[:n, :ne, :2].copy()
+    mat_np, piv_np = st.mat.to_numpy()[:n], st.pivots.to_numpy()[:n]
+    par = model.par.to_numpy()
+    par_np = np.stack([par[k][:n] for k in ("elem_length", "ea", "ei", "rho_a")], axis=1)
+    b_np = np.random.default_rng(1).standard_normal((n, ns))
+    mass_pattern = model.mass_pattern.to_numpy()
+
+    # ---------------------------------------------------------------- (b, c) lanes
+    def lane_kernels(L):
+        V = ti.types.vector(L, ti.f64)
+        qv = ti.Vector.field(L, ti.f64, shape=(n // L, nq))
+        av = ti.Vector.field(L, ti.f64, shape=(n // L, nq))
+        lv = ti.Vector.field(L, ti.f64, shape=(n // L, ne, 2))
+        rv = ti.Vector.field(L, ti.f64, shape=(n // L, ns))
+        mv = ti.Vector.field(L, ti.f64, shape=(n // L, ns, ns))
+        pv = ti.Vector.field(L, ti.i32, shape=(n // L, piv_np.shape[1]))
+        kv = ti.Vector.field(L, ti.f64, shape=(n // L, 4))
+        gx, gw = GAUSS_XI, GAUSS_W
+        mp = mass_pattern.tolist()
+
+        if args.a32 == "pow":
+            @ti.func
+            def inv_a32(a):
+                return a ** -1.5          # as kernels/ancf.py writes it
+        else:
+            @ti.func
+            def inv_a32(a):
+                return 1.0 / (a * ti.sqrt(a))
+
+        @ti.kernel
+        def panel_lanes():
+            for j in range(n // L):
+                for r in range(ns):
+                    rv[j, r] = V(0.0)
+                l = kv[j, 0]
+                ea, ei, rho_a = kv[j, 1], kv[j, 2], kv[j, 3]
+                for e in range(ne):
+                    base = node_base(e)
+                    eps_t = lv[j, e, 0]
+                    kap_t = lv[j, e, 1]
+                    ev = ti.Matrix.rows([qv[j, base + a] for a in ti.static(range(8))])
+                    force = ti.Matrix.zero(ti.f64, 8, L)
+                    for g in ti.static(range(5)):
+                        xi = ti.static(gx[g])
+                        w = gw[g] * l
+                        # kernels/ancf.py's hermite_d1 and hermite_d2 at ξ, one row per coefficient
+                        n1 = ti.Matrix.rows([(-6.0 * xi + 6.0 * xi ** 2) / l, V(1.0 - 4.0 * xi + 3.0 * xi ** 2),
+                                             (6.0 * xi - 6.0 * xi ** 2) / l, V(3.0 * xi ** 2 - 2.0 * xi)])
+                        n2 = ti.Matrix.rows([(-6.0 + 12.0 * xi) / l ** 2, (-4.0 + 6.0 * xi) / l,
+                                             (6.0 - 12.0 * xi) / l ** 2, (6.0 * xi - 2.0) / l])
+                        rp0, rp1, rpp0, rpp1 = V(0.0), V(0.0), V(0.0), V(0.0)
+                        for k in ti.static(range(4)):
+                            rp0 += n1[k, :] * ev[2 * k, :]
+                            rp1 += n1[k, :] * ev[2 * k + 1, :]
+                            rpp0 += n2[k, :] * ev[2 * k, :]
+                            rpp1 += n2[k, :] * ev[2 * k + 1, :]
+                        a = rp0 * rp0 + rp1 * rp1
+                        eps = 0.5 * (a - 1.0)
+                        g_cross = rp0 * rpp1 - rp1 * rpp0
+                        a32 = inv_a32(a)
+                        kappa = g_cross * a32
+                        c2 = -1.5 * g_cross * a32 / a
+                        s_ax = ea * (eps - eps_t)
+                        s_b = ei * (kappa - kap_t)
+                        for k in ti.static(range(4)):
+                            da0 = 2.0 * n1[k, :] * rp0
+                            da1 = 2.0 * n1[k, :] * rp1
+                            dg0 = n1[k, :] * rpp1 - n2[k, :] * rp1
+                            dg1 = -n1[k, :] * rpp0 + n2[k, :] * rp0
+                            force[2 * k, :] += w * (s_ax * 0.5 * da0 + s_b * (a32 * dg0 + c2 * da0))
+                            force[2 * k + 1, :] += w * (s_ax * 0.5 * da1 + s_b * (a32 * dg1 + c2 * da1))
+                    rl = rho_a * l
+                    for a in ti.static(range(8)):
+                        k, d = ti.static(a // 2, a % 2)
+                        r_a = s * force[a, :]
+                        for b in ti.static(range(8)):
+                            if ti.static(b % 2 == d):
+                                m = ti.static(b // 2)
+                                mkm = rl * mp[k][m]
+                                if ti.static(k % 2 == 1):
+                                    mkm = mkm * l
+                                else:
+                                    mkm = mkm * 1.0
+                                if ti.static(m % 2 == 1):
+                                    mkm = mkm * l
+                                else:
+                                    mkm = mkm * 1.0
+                                r_a += s * mkm * av[j, base + b]
+                        rv[j, base + a] += r_a
+
+        @ti.func
+        def swap_lanes(b: ti.template(), j, r0, c: ti.template(), pc):
+            # row c with row pc (c ≤ pc < 4 of the block at r0), each lane its own pc
+            bc = b[j, r0 + c]
+            new_c = bc
+            for r in ti.static(range(4)):
+                if ti.static(r > c):
+                    br = b[j, r0 + r]
+                    hit = pc == r
+                    new_c = ti.select(hit, br, new_c)
+                    b[j, r0 + r] = ti.select(hit, bc, br)
+            b[j, r0 + c] = new_c
+
+        @ti.kernel
+        def resolve_lanes():
+            for j in range(n // L):
+                for kk in range(ne):
+                    k = ne - kk
+                    r0 = node_base(k)
+                    p0 = r0 - 4
+                    for c in ti.static(range(4)):
+                        swap_lanes(rv, j, r0, c, pv[j, 4 * (k - 1) + c])
+                        for r in ti.static(range(c + 1, 4)):
+                            rv[j, r0 + r] -= mv[j, r0 + r, r0 + c] * rv[j, r0 + c]
+                    for cc in ti.static(range(4)):
+                        c = ti.static(3 - cc)
+                        sv = rv[j, r0 + c]
+                        for u in ti.static(range(c + 1, 4)):
+                            sv -= mv[j, r0 + c, r0 + u] * rv[j, r0 + u]
+                        rv[j, r0 + c] = sv / mv[j, r0 + c, r0 + c]
+                    for r in ti.static(range(4)):
+                        sv = V(0.0)
+                        for u in ti.static(range(4)):
+                            sv += mv[j, p0 + r, r0 + u] * rv[j, r0 + u]
+                        rv[j, p0 + r] -= sv
+                for k in range(ROOT_SIZE):
+                    kr = root_index(k, nq)
+                    pk = pv[j, 4 * ne + k]
+                    # the root pivot row of each lane: a gather over the rows below k
+                    bk = rv[j, kr]
+                    new_k = bk
+                    for r in range(k + 1, ROOT_SIZE):
+                        rr = root_index(r, nq)
+                        br = rv[j, rr]
+                        hit = pk == r
+                        new_k = ti.select(hit, br, new_k)
+                        rv[j, rr] = ti.select(hit, bk, br)
+                    rv[j, kr] = new_k
+                    for r in range(k + 1, ROOT_SIZE):
+                        rr = root_index(r, nq)
+                        rv[j, rr] -= mv[j, rr, kr] * rv[j, kr]
+                for kk in range(ROOT_SIZE):
+                    k = ROOT_SIZE - 1 - kk
+                    kr = root_index(k, nq)
+                    sv = rv[j, kr]
+                    for c in range(k + 1, ROOT_SIZE):
+                        sv -= mv[j, kr, root_index(c, nq)] * rv[j, root_index(c, nq)]
+                    rv[j, kr] = sv / mv[j, kr, kr]
+                for k in range(1, ne + 1):
+                    r0 = node_base(k)
+                    p0 = r0 - 4
+                    for r in ti.static(range(4)):
+                        sv = rv[j, r0 + r]
+                        for m in ti.static(range(4)):
+                            sv -= mv[j, r0 + r, p0 + m] * rv[j, p0 + m]
+                        rv[j, r0 + r] = sv
+
+        def to_lanes(x):
+            """(n, …) → (n/L, …, L): lane l of group j is instance j·L + l."""
+            y = x.reshape((n // L, L) + x.shape[1:])
+            return np.moveaxis(y, 1, -1).copy()
+
+        def from_lanes(y):
+            return np.moveaxis(y, -1, 1).reshape((n,) + y.shape[1:-1])
+
+        qv.from_numpy(to_lanes(q_np[:, :nq]))
+        av.from_numpy(to_lanes(acc_np[:, :nq]))
+        lv.from_numpy(to_lanes(load_np[:, :ne, :2].copy()))
+        mv.from_numpy(to_lanes(mat_np))
+        pv.from_numpy(to_lanes(piv_np))
+        kv.from_numpy(to_lanes(par_np))
+        return dict(panel=panel_lanes, resolve=resolve_lanes,
+                    set_b=lambda x: rv.from_numpy(to_lanes(x)), get_b=lambda: from_lanes(rv.to_numpy()))
+
+    def timed(fn, before=None):
+        if before:
+            before()
+        fn()
+        ti.sync()
+        total = 0.0
+        for _ in range(args.repeat):
+            if before:
+                before()
+            ti.sync()
+            t0 = time.perf_counter()
+            fn()
+            ti.sync()
+            total += time.perf_counter() - t0
+        return total / args.repeat / n * 1e9          # ns per instance
+
+    rows = {}
+    panel_today()
+    ref_panel = ws.rhs.to_numpy()[:n]
+    rows[("panel residual", "today")] = timed(panel_today)
+    set_rhs = lambda: ws.rhs.from_numpy(np.pad(b_np, ((0, ws.rhs.shape[0] - n), (0, ws.rhs.shape[1] - ns))))  # noqa: E731
+    set_rhs()
+    resolve_today()
+    ref_solve = ws.rhs.to_numpy()[:n]
+    rows[("structured re-solve", "today")] = timed(resolve_today, before=set_rhs)
+    same = {}
+    for L in [1] + lanes:
+        k = lane_kernels(L)
+        k["panel"]()
+        same[("panel residual", L)] = float(np.max(np.abs(k["get_b"]() - ref_panel)))
+        rows[("panel residual", L)] = timed(k["panel"])
+        k["set_b"](b_np)
+        k["resolve"]()
+        same[("structured re-solve", L)] = float(np.max(np.abs(k["get_b"]() - ref_solve)))
+        rows[("structured re-solve", L)] = timed(k["resolve"], before=lambda k=k: k["set_b"](b_np))
+
+    threads = os.cpu_count() or 1
+    print(f"lanes on the real step parts: IJ-T-M, N = {n}, {threads} threads, Taichi {ti.__version__}, "
+          f"f64; ns per instance (wall / N), max |lanes − today| over the batch")
+    print(f"{'part':22s} {'today':>9s} " + " ".join(f"{'L=' + str(L):>18s}" for L in [1] + lanes))
+    for part in ("panel residual", "structured re-solve"):
+        today = rows[(part, "today")]
+        cells = [f"{rows[(part, L)]:8.1f} ({today / rows[(part, L)]:4.2f}×, {same[(part, L)]:.0e})" for L in [1] + lanes]
+        print(f"{part:22s} {today:9.1f} " + " ".join(f"{c:>18s}" for c in cells))
+    print(f"factorisations per attempted step in the run that made the state: {factorisations / max(attempted, 1):.4f}")
+    return rows, same
+
+
+if __name__ == "__main__":
+    main()
