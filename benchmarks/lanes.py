@@ -21,7 +21,7 @@ against (a), bit for bit. The last lines put the parts' gains into a whole step 
 shares ``benchmarks/profile_step.py`` measures (Amdahl).
 
 Command:
-    python benchmarks/lanes.py [--n 1024] [--repeat 30] [--lanes 4,8] [--a32 pow|sqrt]
+    python benchmarks/lanes.py [--n 1024] [--repeat 30] [--rounds 5] [--lanes 4,8] [--a32 pow|sqrt]
 """
 
 import argparse
@@ -36,6 +36,7 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--n", type=int, default=1024, help="instances (≤ the engine capacity, a multiple of every L)")
     ap.add_argument("--repeat", type=int, default=30)
+    ap.add_argument("--rounds", type=int, default=5, help="alternated rounds; the median is shown")
     ap.add_argument("--lanes", default="4,8")
     ap.add_argument("--a32", choices=("pow", "sqrt"), default="pow",
                     help="|r′|⁻³ in the lane code as the engine writes it (pow, a libm call) or as 1/(a√a) "
@@ -262,10 +263,6 @@ def main(argv=None):
                     set_b=lambda x: rv.from_numpy(to_lanes(x)), get_b=lambda: from_lanes(rv.to_numpy()))
 
     def timed(fn, before=None):
-        if before:
-            before()
-        fn()
-        ti.sync()
         total = 0.0
         for _ in range(args.repeat):
             if before:
@@ -277,25 +274,31 @@ def main(argv=None):
             total += time.perf_counter() - t0
         return total / args.repeat / n * 1e9          # ns per instance
 
-    rows = {}
+    set_rhs = lambda: ws.rhs.from_numpy(np.pad(b_np, ((0, ws.rhs.shape[0] - n), (0, ws.rhs.shape[1] - ns))))  # noqa: E731
     panel_today()
     ref_panel = ws.rhs.to_numpy()[:n]
-    rows[("panel residual", "today")] = timed(panel_today)
-    set_rhs = lambda: ws.rhs.from_numpy(np.pad(b_np, ((0, ws.rhs.shape[0] - n), (0, ws.rhs.shape[1] - ns))))  # noqa: E731
     set_rhs()
     resolve_today()
     ref_solve = ws.rhs.to_numpy()[:n]
-    rows[("structured re-solve", "today")] = timed(resolve_today, before=set_rhs)
+    variants = {("panel residual", "today"): (panel_today, None),
+                ("structured re-solve", "today"): (resolve_today, set_rhs)}
     same = {}
     for L in [1] + lanes:
         k = lane_kernels(L)
         k["panel"]()
         same[("panel residual", L)] = float(np.max(np.abs(k["get_b"]() - ref_panel)))
-        rows[("panel residual", L)] = timed(k["panel"])
         k["set_b"](b_np)
         k["resolve"]()
         same[("structured re-solve", L)] = float(np.max(np.abs(k["get_b"]() - ref_solve)))
-        rows[("structured re-solve", L)] = timed(k["resolve"], before=lambda k=k: k["set_b"](b_np))
+        variants[("panel residual", L)] = (k["panel"], None)
+        variants[("structured re-solve", L)] = (k["resolve"], lambda k=k: k["set_b"](b_np))
+    # the variants alternate, round after round, so that the machine's drifts hit them alike;
+    # each figure is the median of its rounds
+    per_round = {key: [] for key in variants}
+    for _ in range(args.rounds):
+        for key, (fn, before) in variants.items():
+            per_round[key].append(timed(fn, before))
+    rows = {key: float(np.median(v)) for key, v in per_round.items()}
 
     threads = os.cpu_count() or 1
     print(f"lanes on the real step parts: IJ-T-M, N = {n}, {threads} threads, Taichi {ti.__version__}, "

@@ -23,9 +23,10 @@ figure is the median of --repeat runs):
    the CJ-T-M Monte Carlo of issue 12's target 1) run as ``tisolar ensemble`` runs them, shard
    by shard (``chunk_size``), less the tables: the wall time with the compile, instance-s
    per wall-s, steps, rejections, Newton iterations and impacts per instance, and the cost
-   per phase from each output interval's wall time (``SimulationResult.interval_walls``):
-   the drive manoeuvre (t ≤ ``drive.hold_end + drive.ramp_time``), bursts (intervals
-   costing more than 3× the shard's median) and the rest. The default is the first
+   per phase from the wall time of each launch (``SimulationResult.interval_walls``: one or
+   more output intervals): the drive manoeuvre (t ≤ ``drive.hold_end + drive.ramp_time``),
+   bursts (launches costing more than 3× the shard's median wall per simulated second) and
+   the rest. The default is the first
    --mc-n 64 members over --mc-t-end 5 s; the full target-1 run is
    ``--skip scaling,levers,clearance --mc-n 1024 --mc-t-end 120`` (about an hour on 2 cores).
 6. **Compile** — ``benchmarks/compile_time.py`` for --compile-modes: cold (an empty Taichi
@@ -256,7 +257,8 @@ def _monte_carlo(path: str, n: int, t_end: float, arch: str):
         iv = res.interval_walls
         drive = ps[0].drive
         manoeuvre = iv.t_end <= drive.hold_end + drive.ramp_time + 1e-9 if drive.enabled else iv.t_end < 0
-        burst = ~manoeuvre & (iv.wall > 3.0 * iv.wall[~manoeuvre].median())
+        density = iv.wall / (iv.t_end - iv.t_start)      # a launch may span several output intervals
+        burst = ~manoeuvre & (density > 3.0 * density[~manoeuvre].median())
         phases["manoeuvre"] += iv.wall[manoeuvre].sum()
         phases["bursts"] += iv.wall[burst].sum()
         phases["rest"] += iv.wall[~manoeuvre & ~burst].sum()

@@ -50,9 +50,13 @@ def test_summary_and_timeseries_columns():
     assert s.loc[0, "final_deploy_angle"] > math.pi / 2
     # the drive force pushes the body along +y
     assert s.loc[1, "final_body_y"] > 0
-    # where the wall time went: every output interval after the first (which compiles)
+    # where the wall time went: the launches after the first output interval (which compiles),
+    # end to end, each through whole output intervals
     iv = res.interval_walls
-    assert np.allclose(iv["t_start"], [0.1, 0.2, 0.3, 0.4]) and np.allclose(iv["t_end"], [0.2, 0.3, 0.4, 0.5])
+    assert iv["t_start"].iloc[0] == pytest.approx(0.1) and iv["t_end"].iloc[-1] == pytest.approx(0.5)
+    assert np.array_equal(iv["t_start"].to_numpy()[1:], iv["t_end"].to_numpy()[:-1])
+    on_grid = np.round(np.concatenate([iv["t_start"], iv["t_end"]]) / 0.1, 9)
+    assert np.array_equal(on_grid, np.round(on_grid))
     assert (iv["chunk"] == 0).all() and (iv["wall"] > 0).all() and iv["wall"].sum() <= res.wall_time
 
 

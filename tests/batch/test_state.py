@@ -57,6 +57,33 @@ def test_the_segment_frame_is_the_outputs_of_the_current_state():
     assert (eng.state.status.to_numpy()[:len(_batch())] == Status.RUNNING).all()
 
 
+def test_output_times_in_one_launch_record_what_a_launch_per_output_time_records():
+    # advance_recording steps through a block of output times in one launch; each segment's
+    # end must be bit for bit what advance + record_segment give, a failure inside the block
+    # included (its frame computed afresh at every later output time)
+    doomed = preset("IJ-T", {"thermal.sunrise_time": 0.0, "thermal.penumbra_duration": 0.0,
+                             "thermal.solar_flux": 1e12, "integrator.dt_min": 1e-3})
+    params = _batch() + [doomed]
+    times = [0.013, 0.05, 0.2, 0.31, 0.6]
+    eng = get_engine(params)
+    ig = eng.integrator
+    ig.initialize()
+    one_by_one = []
+    for t in times:
+        ig.advance(t)
+        one_by_one.append(ig.record_segment(t))
+    before = eng.state.snapshot()
+    ig.initialize()
+    frames, rows, failed = ig.advance_recording(times)
+    after = eng.state.snapshot()
+    for k, (frame, row, failed_k) in enumerate(one_by_one):
+        assert np.array_equal(frames[:, k], frame, equal_nan=True), f"frame at t = {times[k]}"
+        assert np.array_equal(rows[:, k], row, equal_nan=True), f"grid row at t = {times[k]}"
+    assert failed == failed_k == 1
+    for name in before:
+        assert np.array_equal(before[name], after[name], equal_nan=True), f"state field {name!r}"
+
+
 def test_a_run_leaves_the_model_unchanged():
     eng = get_engine(_batch())
     before = _model_snapshot(eng.model)

@@ -28,10 +28,12 @@ class SimulationResult:
         wall_time: seconds spent stepping (excluding compilation).
         compile_time: seconds spent compiling/loading kernels on first use.
         metadata: provenance (package version, t_end, output_dt, arch).
-        interval_walls: where the wall time went: one row per output interval after the
-            first (whose time is in ``compile_time``) and per chunk of the batch —
-            ``chunk, t_start, t_end`` [s] and ``wall`` [s], the batch's wall time to step
-            through it (rattling bursts and impacts show as costly intervals).
+        interval_walls: where the wall time went: one row per launch of the stepping kernel
+            after the first output interval (whose time is in ``compile_time``) and per chunk
+            of the batch — ``chunk, t_start, t_end`` [s] and ``wall`` [s], the batch's wall
+            time to step from t_start to t_end. A launch steps through as many output
+            intervals as take about ``runner.BLOCK_WALL`` (0.25 s), one where an interval
+            takes longer; rattling bursts and impacts show as a high wall per simulated second.
     """
     summary: pd.DataFrame
     timeseries: pd.DataFrame

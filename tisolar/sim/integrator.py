@@ -19,6 +19,7 @@ its factors are reused across iterations and steps while Newton contracts (newto
 with h/2; below ``dt_min`` the instance is marked FAILED with a reason and the batch goes on.
 """
 
+import numpy as np
 import taichi as ti
 
 from .taichi_workarounds import instance_spread
@@ -62,6 +63,7 @@ class GeneralizedAlpha:
 
     def __init__(self, model: Model, state: State, workspace: Workspace):
         self.model, self.state, self.ws = model, state, workspace
+        self._no_record = None     # the recording arrays of a launch that does not record
         d: Dims = model.dims
         self.n_elem, self.nq, self.ns = d.elem_count, d.q_count, d.system_size
         parts = (model, state, workspace)
@@ -257,12 +259,20 @@ class GeneralizedAlpha:
             self.thermal.restore_start(i)
 
     @ti.kernel
-    def _advance(self, n_active: ti.i32, t_target: ti.f64, spread: ti.i32):
-        """Every running instance steps on its own until t_target (or failure)."""
+    def _advance(self, n_active: ti.i32, times: ti.types.ndarray(dtype=ti.f64, ndim=1), spread: ti.i32,
+                 recording: ti.i32, frame: ti.types.ndarray(dtype=ti.f64, ndim=3),
+                 grid: ti.types.ndarray(dtype=ti.f64, ndim=3), failed_at: ti.types.ndarray(dtype=ti.i32, ndim=2)):
+        """Every running instance steps on its own to each of ``times`` in turn (or until it
+        fails), with ``recording = 1`` recording each segment's end (Recorder.segment_row): a
+        launch per output time cost more than the steps between close ones (docs/performance.md)."""
         # every CPU thread gets instances however small the batch (taichi_workarounds.instance_spread)
         for j in range(n_active * spread):
             if j % spread == 0:
-                self.advance_instance(j // spread, t_target)
+                i = j // spread
+                for k in range(times.shape[0]):
+                    self.advance_instance(i, times[k])
+                    if recording == 1:
+                        self.recorder.segment_row(i, times[k], k, frame, grid, failed_at)
 
     @ti.func
     def advance_instance(self, i, t_target):
@@ -375,7 +385,20 @@ class GeneralizedAlpha:
 
     def advance(self, t_target: float) -> None:
         """Advance every running instance to ``t_target`` [s]."""
-        self._advance(self.n_active, float(t_target), instance_spread(self.n_active))
+        if self._no_record is None:
+            self._no_record = self.recorder.segment_arrays(1, 1)
+        self._advance(self.n_active, np.array([float(t_target)]), instance_spread(self.n_active), 0,
+                      *self._no_record)
+
+    def advance_recording(self, times):
+        """Advance through the output times ``times`` [s] (increasing) in one launch: (frames
+        (n_active, K, output_count), grid rows (n_active, K, output_count + 3), the number failed
+        at the last), each segment's end as :meth:`record_segment` gives it."""
+        times = np.ascontiguousarray(times, dtype=np.float64)
+        frame, grid, failed_at = self.recorder.segment_arrays(self.n_active, len(times))
+        self._advance(self.n_active, times, instance_spread(self.n_active), 1, frame, grid, failed_at)
+        failed = self.recorder.refresh_failed(self.n_active, frame, failed_at)
+        return frame, grid, failed
 
     def finish(self) -> None:
         """Mark the instances still running as finished (the end of a run)."""

@@ -173,7 +173,7 @@ def _run_chunk(params, labels, t_end, output_dt, arch, progress, sleeve_wear, t0
     if sleeve_wear is not None:
         eng.model.load_sleeve_wear(sleeve_wear)
     times = output_times(t_end, output_dt)
-    rec, grid, compile_time, wall, seg_wall = _integrate(eng, times, progress, t0)
+    rec, grid, compile_time, wall, blocks = _integrate(eng, times, progress, t0)
     available = _channel_available(eng.model)
     rec = np.where(available[:, None, :], rec, np.nan)
     grid = np.where(_series_available(available)[:, None, :], grid, np.nan)
@@ -183,7 +183,7 @@ def _run_chunk(params, labels, t_end, output_dt, arch, progress, sleeve_wear, t0
     wear = eng.state.wear.to_numpy()[:len(params)]
     summary = _summary(eng, params, labels, rec, _table(rec, keep, OUTPUT_NAMES), t_end, available, wear)
     ts = _table(grid, keep, SERIES_NAMES)
-    intervals = pd.DataFrame({"t_start": times[1:-1], "t_end": times[2:], "wall": seg_wall})
+    intervals = pd.DataFrame(blocks, columns=["t_start", "t_end", "wall"])
     return (summary, ts, _wear_profiles(eng, wear), intervals), compile_time, wall
 
 
@@ -217,40 +217,46 @@ def output_times(t_end: float, output_dt: float) -> np.ndarray:
     return times
 
 
+BLOCK_WALL = 0.25
+"""Wall time [s] a launch of the stepping kernel aims at: that many output times are stepped
+through and recorded in one launch (GeneralizedAlpha.advance_recording), so that launches and
+the threads' waits at each launch's end cost nothing measurable however close the outputs."""
+
+
 def _integrate(eng, times: np.ndarray, progress: bool, t0: float):
-    """Initialise, advance segment by segment to each output time and record: the frames
-    (n, n_times, n_out), the compile time (set-up and first segment), the wall time and the
-    wall time of each later output interval (n_times − 2,) [s]."""
+    """Initialise, advance through the output times in blocks and record: the frames
+    (n, n_times, n_out), the grid rows, the compile time (set-up and first segment), the
+    wall time and the blocks after the first segment as (t_start, t_end, wall [s]) rows."""
     ig = eng.integrator
     n = eng.model.n_active
     ig.initialize()
-    frames, grid = [], []
-
-    def record(t_grid):
-        """Keep the segment's frame and grid row; the number of failed instances."""
-        frame, row, failed = ig.record_segment(t_grid)
-        frames.append(frame)
-        grid.append(row)
-        return failed
-
-    failed = record(times[0])
+    frame, row, failed = ig.record_segment(times[0])
+    frames, grid = [frame[:, None]], [row[:, None]]
     # the first segment compiles the stepping kernel; time it apart from the run
     if len(times) > 1:
-        ig.advance(times[1])
-        failed = record(times[1])
+        frame, row, failed = ig.advance_recording(times[1:2])
+        frames.append(frame)
+        grid.append(row)
     compile_time = time.perf_counter() - t0
     prog = Progress(times[-1], n, enabled=progress)
     t1 = time.perf_counter()
-    marks = np.empty(max(len(times) - 2, 0))
-    for k, tk in enumerate(times[2:]):
-        ig.advance(tk)
-        failed = record(tk)
-        prog.update(tk, failed)
-        marks[k] = time.perf_counter()
+    blocks = []
+    k, size = 2, 1
+    while k < len(times):
+        block = times[k:k + size]
+        tb = time.perf_counter()
+        frame, row, failed = ig.advance_recording(block)
+        frames.append(frame)
+        grid.append(row)
+        prog.update(block[-1], failed)
+        took = time.perf_counter() - tb
+        blocks.append((times[k - 1], block[-1], took))
+        size = int(np.clip(size * BLOCK_WALL / max(took, 1e-9), 1, 2 * size))
+        k += len(block)
     wall = time.perf_counter() - t1
     ig.finish()                 # running → finished; the failed ones stay as counted
     prog.update(times[-1], failed, force=True)
-    return np.stack(frames, axis=1), np.stack(grid, axis=1), compile_time, wall, np.diff(marks, prepend=t1)
+    return np.concatenate(frames, axis=1), np.concatenate(grid, axis=1), compile_time, wall, blocks
 
 
 def _series_available(available: np.ndarray) -> np.ndarray:

@@ -144,56 +144,72 @@ class Recorder(Part):
         for k in ti.static(range(_N_ENV)):
             self.state.envelope[i, k] = ti.max(self.state.envelope[i, k], ti.abs(o[_ENV[k]]))
 
+    @ti.func
+    def segment_row(self, i, t_grid, k, frame: ti.template(), grid: ti.template(), failed_at: ti.template()):
+        """The end of instance i's segment to ``t_grid``, as row k of ``frame`` (n, K, output
+        count), ``grid`` (n, K, output count + envelopes) and ``failed_at`` (n, K): the frame at
+        the instance's own time (the outputs of its last accepted step, ``out_last``, which are
+        outputs(t) of its current state) and the grid row — the channels at t_grid, linear
+        between the two step boundaries around it (exactly the boundary's values when a step
+        ends on t_grid; NaN for an instance that stopped before it), then the envelopes, which
+        restart for the next interval; failed_at = 1 for a failed instance, whose thermal
+        columns may have run ahead of its last accepted state, so that its frame must be
+        computed afresh (record)."""
+        failed_at[i, k] = 1 if self.state.status[i] == Status.FAILED else 0
+        for c in ti.static(range(_N_OUT)):
+            frame[i, k, c] = self.state.out_last[i, c]
+        t1 = self.state.t[i]
+        t0 = self.state.t_prev[i]
+        if t1 < t_grid - 1e-9 * ti.max(1.0, ti.abs(t_grid)):
+            for c in ti.static(range(_N_OUT)):
+                grid[i, k, c] = ti.math.nan
+        elif t1 == t_grid or t1 <= t0:
+            for c in ti.static(range(_N_OUT)):
+                grid[i, k, c] = self.state.out_last[i, c]
+        else:
+            w = (t_grid - t0) / (t1 - t0)
+            for c in ti.static(range(_N_OUT)):
+                a = self.state.out_prev[i, c]
+                grid[i, k, c] = a + w * (self.state.out_last[i, c] - a)
+        grid[i, k, 0] = t_grid
+        for c in ti.static(range(_N_ENV)):
+            grid[i, k, _N_OUT + c] = self.state.envelope[i, c]
+            self.state.envelope[i, c] = 0.0
+
     @ti.kernel
-    def _record_segment(self, n_active: ti.i32, t_grid: ti.f64, frame: ti.types.ndarray(dtype=ti.f64, ndim=2),
-                        grid: ti.types.ndarray(dtype=ti.f64, ndim=2)) -> ti.i32:
-        """The end of a segment in one launch: the frame at each instance's own time (the
-        outputs of its last accepted step, ``out_last``, which are outputs(t) of its current
-        state) and the grid row — the channels at t_grid, linear between the two step
-        boundaries around it (exactly the boundary's values when a step ends on t_grid; NaN for
-        an instance that stopped before it), then the envelopes, which restart for the next
-        interval. Returns the number of failed instances: their thermal columns may have run
-        ahead of the last accepted state, so their frames must be computed afresh (record)."""
-        failed = 0
+    def _record_segment(self, n_active: ti.i32, t_grid: ti.f64, frame: ti.types.ndarray(dtype=ti.f64, ndim=3),
+                        grid: ti.types.ndarray(dtype=ti.f64, ndim=3),
+                        failed_at: ti.types.ndarray(dtype=ti.i32, ndim=2)):
+        """:meth:`segment_row` of every instance, in one launch."""
         for i in range(n_active):
-            if self.state.status[i] == Status.FAILED:
-                failed += 1
-            for k in ti.static(range(_N_OUT)):
-                frame[i, k] = self.state.out_last[i, k]
-            t1 = self.state.t[i]
-            t0 = self.state.t_prev[i]
-            if t1 < t_grid - 1e-9 * ti.max(1.0, ti.abs(t_grid)):
-                for k in ti.static(range(_N_OUT)):
-                    grid[i, k] = ti.math.nan
-            elif t1 == t_grid or t1 <= t0:
-                for k in ti.static(range(_N_OUT)):
-                    grid[i, k] = self.state.out_last[i, k]
-            else:
-                w = (t_grid - t0) / (t1 - t0)
-                for k in ti.static(range(_N_OUT)):
-                    a = self.state.out_prev[i, k]
-                    grid[i, k] = a + w * (self.state.out_last[i, k] - a)
-            grid[i, 0] = t_grid
-            for k in ti.static(range(_N_ENV)):
-                grid[i, _N_OUT + k] = self.state.envelope[i, k]
-                self.state.envelope[i, k] = 0.0
-        return failed
+            self.segment_row(i, t_grid, 0, frame, grid, failed_at)
+
+    def segment_arrays(self, n_active: int, n_times: int):
+        """Empty (frame, grid, failed_at) arrays for ``n_times`` segment ends (segment_row)."""
+        return (np.empty((n_active, n_times, _N_OUT)), np.empty((n_active, n_times, _N_OUT + _N_ENV)),
+                np.empty((n_active, n_times), dtype=np.int32))
+
+    def refresh_failed(self, n_active: int, frame, failed_at) -> int:
+        """Frames of the failed instances computed afresh (segment_row); the number failed at
+        the last segment end."""
+        if failed_at.any():
+            frame[failed_at == 1] = np.repeat(self.record(n_active)[:, None, :], frame.shape[1], axis=1)[failed_at == 1]
+        return int(failed_at[:, -1].sum())
 
     def record_segment(self, n_active: int, t_grid: float):
         """(frame, grid row, failed) at the end of the segment to ``t_grid``: the frame as
         :meth:`record` gives it, (n_active, output_count), the channels on the output time
         and the envelopes of the interval it closes, (n_active, output_count + 3)
-        (:data:`tisolar.sim.dims.SERIES_NAMES`), and the number of failed instances. One launch instead of two, and no outputs computed
-        again while no instance has failed (a segment of a step or two of a large batch paid
-        more for recording than for stepping)."""
+        (:data:`tisolar.sim.dims.SERIES_NAMES`), and the number of failed instances. One launch, and
+        no outputs computed again while no instance has failed (a segment of a step or two of a
+        large batch paid more for recording than for stepping); a run records in the stepping
+        launch itself (GeneralizedAlpha.advance_recording)."""
         # written straight into arrays of the active rows: copying the capacity-sized field at
         # every output time cost ~0.5 ms, more than a step of a small batch
-        frame = np.empty((n_active, _N_OUT))
-        grid = np.empty((n_active, _N_OUT + _N_ENV))
-        failed = self._record_segment(n_active, float(t_grid), frame, grid)
-        if failed > 0:
-            frame = self.record(n_active)
-        return frame, grid, failed
+        frame, grid, failed_at = self.segment_arrays(n_active, 1)
+        self._record_segment(n_active, float(t_grid), frame, grid, failed_at)
+        failed = self.refresh_failed(n_active, frame, failed_at)
+        return frame[:, 0], grid[:, 0], failed
 
     @ti.kernel
     def _record(self, n_active: ti.i32, out: ti.types.ndarray(dtype=ti.f64, ndim=2), spread: ti.i32):
