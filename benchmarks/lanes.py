@@ -7,21 +7,26 @@ running IJ-T-M batch:
 
 * **the panel's residual** — the part of ``Assembly.panel`` a reused-matrix Newton iteration
   runs (``with_matrix = 0``): the 8 elements' exact-curvature forces at 5 Gauss points and the
-  consistent mass times q̈, every formula in the order ``kernels/ancf.py`` writes it;
+  consistent mass times q̈, every formula in the order ``kernels/ancf.py`` writes it; in two
+  lane forms: with matrix locals (the element's 8 coordinates and forces as 8 × L matrices,
+  the shape coefficients as 4 × L) and *flat*, as the prototype is written (every value a lane
+  vector, the element's forces summed in a small lane field);
 * **the structured re-solve** — ``bordered_tridiagonal_resolve`` with the stored factors and
   pivots (the row exchanges per lane by ``ti.select`` instead of a branch);
 * **the tangent and the factorisation** are not rewritten: with Jacobian reuse they run once
-  per ~100 steps (the run's factorisations per step are printed), so their lanes would buy
-  at most that share.
+  per ~300 attempted steps here (the run's factorisations per step are printed), so their
+  lanes would buy at most that share.
 
 Each part runs as (a) today's code — the engine's own function, one instance per loop
 iteration; (b) the lane code at L = 1 (the same source with one-lane vectors: what the
-restructuring alone buys); (c) the lane code at L = 4 and 8. Every lane result is checked
-against (a), bit for bit. The last lines put the parts' gains into a whole step by the
-shares ``benchmarks/profile_step.py`` measures (Amdahl).
+restructuring alone buys — the lane code unrolls the Gauss points and the element blocks,
+which the engine does not, for its compile time); (c) the lane code at L = 4 and 8. The
+variants alternate over --rounds rounds and each figure is the median; every lane result is
+compared with (a) (0 = bit for bit). docs/performance.md puts the parts into a whole step with
+``benchmarks/profile_step.py``'s shares.
 
 Command:
-    python benchmarks/lanes.py [--n 1024] [--repeat 30] [--rounds 5] [--lanes 4,8] [--a32 pow|sqrt]
+    python benchmarks/lanes.py [--n 1024] [--repeat 30] [--rounds 5] [--lanes 4,8] [--a32 sqrt|pow]
 """
 
 import argparse
@@ -38,9 +43,10 @@ def main(argv=None):
     ap.add_argument("--repeat", type=int, default=30)
     ap.add_argument("--rounds", type=int, default=5, help="alternated rounds; the median is shown")
     ap.add_argument("--lanes", default="4,8")
-    ap.add_argument("--a32", choices=("pow", "sqrt"), default="pow",
-                    help="|r′|⁻³ in the lane code as the engine writes it (pow, a libm call) or as 1/(a√a) "
-                         "(vectorisable; then not bit for bit)")
+    ap.add_argument("--a32", choices=("sqrt", "pow"), default="sqrt",
+                    help="|r′|⁻³ in the lane code as the engine writes it, 1/(a√a), or as a ** -1.5 (pow, a "
+                         "libm call, which LLVM does not vectorise; the engine's form before 2026-12-17; "
+                         "then not bit for bit)")
     args = ap.parse_args(argv)
     import tisolar  # noqa: F401  (first: it names the Taichi in use, tisolar/sim/taichi_choice.py)
     import taichi as ti
@@ -111,11 +117,11 @@ def main(argv=None):
         if args.a32 == "pow":
             @ti.func
             def inv_a32(a):
-                return a ** -1.5          # as kernels/ancf.py writes it
+                return a ** -1.5
         else:
             @ti.func
             def inv_a32(a):
-                return 1.0 / (a * ti.sqrt(a))
+                return 1.0 / (a * ti.sqrt(a))    # as kernels/ancf.py writes it
 
         @ti.kernel
         def panel_lanes():
@@ -177,6 +183,78 @@ def main(argv=None):
                                     mkm = mkm * 1.0
                                 r_a += s * mkm * av[j, base + b]
                         rv[j, base + a] += r_a
+
+        fs = ti.Vector.field(L, ti.f64, shape=(n // L, 8))
+
+        @ti.kernel
+        def panel_lanes_flat():
+            # the prototype's style: every value a lane vector, no matrix locals, the element's
+            # force summed in a small lane field (as the prototype's force field)
+            for j in range(n // L):
+                for r in range(ns):
+                    rv[j, r] = V(0.0)
+                l = kv[j, 0]
+                ea, ei, rho_a = kv[j, 1], kv[j, 2], kv[j, 3]
+                for e in range(ne):
+                    base = node_base(e)
+                    eps_t = lv[j, e, 0]
+                    kap_t = lv[j, e, 1]
+                    for a in ti.static(range(8)):
+                        fs[j, a] = V(0.0)
+                    for g in ti.static(range(5)):
+                        xi = ti.static(gx[g])
+                        w = gw[g] * l
+                        n10 = (-6.0 * xi + 6.0 * xi ** 2) / l
+                        n11 = V(1.0 - 4.0 * xi + 3.0 * xi ** 2)
+                        n12 = (6.0 * xi - 6.0 * xi ** 2) / l
+                        n13 = V(3.0 * xi ** 2 - 2.0 * xi)
+                        n20 = (-6.0 + 12.0 * xi) / l ** 2
+                        n21 = (-4.0 + 6.0 * xi) / l
+                        n22 = (6.0 - 12.0 * xi) / l ** 2
+                        n23 = (6.0 * xi - 2.0) / l
+                        rp0, rp1, rpp0, rpp1 = V(0.0), V(0.0), V(0.0), V(0.0)
+                        for k in ti.static(range(4)):
+                            c1 = n10 if ti.static(k == 0) else n11 if ti.static(k == 1) else n12 if ti.static(k == 2) else n13
+                            c2_ = n20 if ti.static(k == 0) else n21 if ti.static(k == 1) else n22 if ti.static(k == 2) else n23
+                            rp0 += c1 * qv[j, base + 2 * k]
+                            rp1 += c1 * qv[j, base + 2 * k + 1]
+                            rpp0 += c2_ * qv[j, base + 2 * k]
+                            rpp1 += c2_ * qv[j, base + 2 * k + 1]
+                        a = rp0 * rp0 + rp1 * rp1
+                        eps = 0.5 * (a - 1.0)
+                        g_cross = rp0 * rpp1 - rp1 * rpp0
+                        a32 = inv_a32(a)
+                        kappa = g_cross * a32
+                        c2 = -1.5 * g_cross * a32 / a
+                        s_ax = ea * (eps - eps_t)
+                        s_b = ei * (kappa - kap_t)
+                        for k in ti.static(range(4)):
+                            c1 = n10 if ti.static(k == 0) else n11 if ti.static(k == 1) else n12 if ti.static(k == 2) else n13
+                            c2_ = n20 if ti.static(k == 0) else n21 if ti.static(k == 1) else n22 if ti.static(k == 2) else n23
+                            da0 = 2.0 * c1 * rp0
+                            da1 = 2.0 * c1 * rp1
+                            dg0 = c1 * rpp1 - c2_ * rp1
+                            dg1 = -c1 * rpp0 + c2_ * rp0
+                            fs[j, 2 * k] = fs[j, 2 * k] + w * (s_ax * 0.5 * da0 + s_b * (a32 * dg0 + c2 * da0))
+                            fs[j, 2 * k + 1] = fs[j, 2 * k + 1] + w * (s_ax * 0.5 * da1 + s_b * (a32 * dg1 + c2 * da1))
+                    rl = rho_a * l
+                    for a in ti.static(range(8)):
+                        k, d = ti.static(a // 2, a % 2)
+                        r_a = s * fs[j, a]
+                        for b in ti.static(range(8)):
+                            if ti.static(b % 2 == d):
+                                m = ti.static(b // 2)
+                                mkm = rl * mp[k][m]
+                                if ti.static(k % 2 == 1):
+                                    mkm = mkm * l
+                                else:
+                                    mkm = mkm * 1.0
+                                if ti.static(m % 2 == 1):
+                                    mkm = mkm * l
+                                else:
+                                    mkm = mkm * 1.0
+                                r_a += s * mkm * av[j, base + b]
+                        rv[j, base + a] = rv[j, base + a] + r_a
 
         @ti.func
         def swap_lanes(b: ti.template(), j, r0, c: ti.template(), pc):
@@ -259,7 +337,7 @@ def main(argv=None):
         mv.from_numpy(to_lanes(mat_np))
         pv.from_numpy(to_lanes(piv_np))
         kv.from_numpy(to_lanes(par_np))
-        return dict(panel=panel_lanes, resolve=resolve_lanes,
+        return dict(panel=panel_lanes, panel_flat=panel_lanes_flat, resolve=resolve_lanes,
                     set_b=lambda x: rv.from_numpy(to_lanes(x)), get_b=lambda: from_lanes(rv.to_numpy()))
 
     def timed(fn, before=None):
@@ -281,6 +359,7 @@ def main(argv=None):
     resolve_today()
     ref_solve = ws.rhs.to_numpy()[:n]
     variants = {("panel residual", "today"): (panel_today, None),
+                ("panel residual, flat", "today"): (panel_today, None),
                 ("structured re-solve", "today"): (resolve_today, set_rhs)}
     same = {}
     for L in [1] + lanes:
@@ -291,6 +370,9 @@ def main(argv=None):
         k["resolve"]()
         same[("structured re-solve", L)] = float(np.max(np.abs(k["get_b"]() - ref_solve)))
         variants[("panel residual", L)] = (k["panel"], None)
+        k["panel_flat"]()
+        same[("panel residual, flat", L)] = float(np.max(np.abs(k["get_b"]() - ref_panel)))
+        variants[("panel residual, flat", L)] = (k["panel_flat"], None)
         variants[("structured re-solve", L)] = (k["resolve"], lambda k=k: k["set_b"](b_np))
     # the variants alternate, round after round, so that the machine's drifts hit them alike;
     # each figure is the median of its rounds
@@ -304,7 +386,7 @@ def main(argv=None):
     print(f"lanes on the real step parts: IJ-T-M, N = {n}, {threads} threads, Taichi {ti.__version__}, "
           f"f64; ns per instance (wall / N), max |lanes − today| over the batch")
     print(f"{'part':22s} {'today':>9s} " + " ".join(f"{'L=' + str(L):>18s}" for L in [1] + lanes))
-    for part in ("panel residual", "structured re-solve"):
+    for part in ("panel residual", "panel residual, flat", "structured re-solve"):
         today = rows[(part, "today")]
         cells = [f"{rows[(part, L)]:8.1f} ({today / rows[(part, L)]:4.2f}×, {same[(part, L)]:.0e})" for L in [1] + lanes]
         print(f"{part:22s} {today:9.1f} " + " ".join(f"{c:>18s}" for c in cells))

@@ -23,6 +23,7 @@ def main(argv=None):
     ap.add_argument("--repeat", type=int, default=50)
     ap.add_argument("--model", default="IJ-T-M")
     args = ap.parse_args(argv)
+    import tisolar  # noqa: F401  (first: it names the Taichi in use, tisolar/sim/taichi_choice.py)
     import taichi as ti
 
     from tisolar.sim.engine import get_engine

@@ -19,6 +19,9 @@ against a step-converged run of the same code (h = 2.5e-4 s); a run counts when 
 within 1e-5 rad and 1e-4 m. The figure of merit is simulated instance-seconds per wall-second,
 and the ratio is taken between each code's fastest accurate run (Exudyn's over every setting).
 
+tisolar's kernels are compiled optimized, as a study's batch is (``TISOLAR_COMPILE`` overrides;
+on Taichi 1.7.4 the first, cold compile takes minutes, on taichi-forge about half a minute).
+
 Command (needs the peer extra: pip install -e ".[peer]"):
     python benchmarks/vs_exudyn.py [--n 256] [--t-sim 2.0] [--steps 1e-3,2e-3,4e-3,8e-3] [--exudyn-n 8]
 """
@@ -65,6 +68,9 @@ def main(argv=None):
     ap.add_argument("--exudyn-n", type=int, default=8, help="instances of each Exudyn measurement")
     ap.add_argument("--steps", default="1e-3,2e-3,4e-3,8e-3", help="step sizes each code runs at [s]")
     args = ap.parse_args(argv)
+    # tisolar at its fastest: the optimized kernels a study's batch gets (compile_mode "auto"
+    # would take this script's first, tiny batch for a short run and compile fast)
+    os.environ.setdefault("TISOLAR_COMPILE", "optimized")
     import exudyn_peer as peer
     from tisolar import simulate
     from tisolar.validation.peer_common import SOLVERS

@@ -6,10 +6,13 @@ steps reaches the slip speeds of a sustained contact, whose |v_t| the slip and �
 integrate. This script measures it:
 
 1. the deterministic phase (CJ-M, 0–3 s): fixed steps 2.5e-5 and 1e-4 s at Newton 1e-10, 1e-12,
-   1e-14, and the default adaptive steps at 1e-10 and 1e-13 (``deterministic.csv``);
+   1e-14, and the default adaptive steps at 1e-10 and 1e-13 (``deterministic.csv``); the
+   fixed 2.5e-5 s and the adaptive steps at 1e-10 again with Newton stopping on the
+   contraction estimate (``integrator.newton_stop = "contraction"``);
 2. the default adaptive steps over 20 s, 8 members (friction × (1 + 1e-6 k)), Newton 1e-10
-   (the default), 1e-13 and full Newton: slip, ∫F_N ds and impacts per second and the peak
-   force, member means with their standard errors (``adaptive.csv``).
+   (the default), 1e-10 with the contraction stop, 1e-13 and full Newton: slip, ∫F_N ds and
+   impacts per second and the peak force, member means with their standard errors
+   (``adaptive.csv``).
 
 Command:
     python studies/validation/newton_tolerance_slip.py --out out/newton_tolerance
@@ -30,8 +33,11 @@ DETERMINISTIC = [(f"fixed h {h:g} s, Newton {tol:g}", {"integrator.adaptive": Fa
                                                          "integrator.newton_tol": tol})
                  for h in (2.5e-5, 1e-4) for tol in (1e-10, 1e-12, 1e-14)]
 DETERMINISTIC += [(f"adaptive, Newton {tol:g}", {"integrator.newton_tol": tol}) for tol in (1e-10, 1e-13)]
-ADAPTIVE = {"Newton 1e-10 (default)": {}, "Newton 1e-13": {"integrator.newton_tol": 1e-13},
-            "full Newton": {"integrator.jacobian_reuse": False}}
+DETERMINISTIC += [(f"{run}, Newton 1e-10, contraction stop", {**over, "integrator.newton_stop": "contraction"})
+                  for run, over in (("fixed h 2.5e-05 s", {"integrator.adaptive": False, "integrator.dt": 2.5e-5}),
+                                    ("adaptive", {}))]
+ADAPTIVE = {"Newton 1e-10 (default)": {}, "Newton 1e-10, contraction stop": {"integrator.newton_stop": "contraction"},
+            "Newton 1e-13": {"integrator.newton_tol": 1e-13}, "full Newton": {"integrator.jacobian_reuse": False}}
 
 
 def main(argv=None):

@@ -81,10 +81,17 @@ REFERENCE = {
     # from the previous tables with every value unchanged; the code after the move into wings and the
     # channel table reproduced the previous tables bit for bit. Then: `impacts` of a fixed or ideal
     # joint is NaN (it was 0), like every other clearance result; nothing else moved.
-    "commit": "results only, tolerances per quantity; impacts NaN without a clearance joint",
+    # 2026-12-17 (fifth session): the ANCF curvature's |r′|⁻³ as 1/(a·√a) instead of a ** -1.5
+    # (pow, a libm call per Gauss point; the panel's residual 1.4–1.6× faster, a step ~15 %,
+    # docs/performance.md). Every case moved by round-off amplified by the latch and the
+    # rattling, and every quantity of every case stayed within the previous table's measured
+    # tolerances (checked against them before regenerating: 0 of the results and 0 of the
+    # series outside). Output times stepped through in blocks (one launch) and the option
+    # integrator.newton_stop reproduced the previous table bit for bit before that.
+    "commit": "|r′|⁻³ by a square root: round-off, within the previous tolerances",
     "date": "2026-12-17",
-    "why": "a golden table that survives honest change: parameters by reference to the case, bit for bit on the "
-           "platform that made it, within measured tolerances elsewhere; impacts NaN where no clearance joint",
+    "why": "the ANCF curvature without pow(): the residual 1.4–1.6× faster; every quantity within the "
+           "previous table's measured cross-platform tolerances",
 }
 
 

@@ -303,7 +303,9 @@ class IntegratorParams(_Section):
     newton_stop: str = param("correction", "-", "when Newton stops: correction (the last correction "
                              "max|Δq| ≤ newton_tol · max(1, max|q|)) | contraction (the error the corrections' "
                              "contraction θ predicts for the iterate, θ/(1 − θ) max|Δq|, within the same bound; "
-                             "Hairer & Wanner IV.8)", choices=("correction", "contraction"), kernel=True)
+                             "Hairer & Wanner IV.8): an iteration less at large steps, for ideal and fixed "
+                             "joints — a clearance joint counts 10 % more impacts with it (docs/validation.md)",
+                             choices=("correction", "contraction"), kernel=True)
     newton_max_iter: int = param(12, "-", "Newton iterations before the step is retried with dt/2", lo=1, hi=100,
                                  kernel=True)
     adaptive: bool = param(False, "-", "per-instance step control by the local error of the pin–sleeve motion",

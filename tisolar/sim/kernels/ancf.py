@@ -110,7 +110,7 @@ def ancf_element(e: ti.template(), l: ti.f64, ea: ti.f64, ei: ti.f64,
         a = rp.dot(rp)
         eps = 0.5 * (a - 1.0)
         g_cross = rp[0] * rpp[1] - rp[1] * rpp[0]
-        a32 = a ** -1.5
+        a32 = 1.0 / (a * ti.sqrt(a))    # |r′|⁻³ without pow(), a libm call (benchmarks/lanes.py)
         kappa = g_cross * a32
         # first derivatives w.r.t. the 8 coordinates
         da = ti.Vector.zero(ti.f64, 8)   # ∂a
@@ -170,6 +170,6 @@ def ancf_element_energy(e: ti.template(), l: ti.f64, ea: ti.f64, ei: ti.f64,
         w = gw[g] * l
         _n1, _n2, rp, rpp = centreline_derivatives(e, xi, l)
         a = rp.dot(rp)
-        kappa = (rp[0] * rpp[1] - rp[1] * rpp[0]) * a ** -1.5
+        kappa = (rp[0] * rpp[1] - rp[1] * rpp[0]) * (1.0 / (a * ti.sqrt(a)))
         energy += w * (0.5 * ea * (0.5 * (a - 1.0) - eps_t) ** 2 + 0.5 * ei * (kappa - kappa_t) ** 2)
     return energy
