@@ -1,5 +1,8 @@
 """Per-instance linear algebra on slices of (N, n, n) fields: dense LU (the reference) and
-the structured factorisation of the spacecraft's iteration matrix with its re-solve."""
+the structured factorisation of the spacecraft's iteration matrix with its re-solve.
+
+Updates of field entries are written x = x − v, never ``x -= v``: on a field that is an
+atomic operation, and the re-solve ran 1.5× faster without them (benchmarks/lanes.py)."""
 
 import taichi as ti
 
@@ -59,8 +62,8 @@ def lu_solve_inplace(a: ti.template(), b: ti.template(), i: ti.i32, n: ti.i32) -
                 f = a[i, r, k] * inv
                 if f != 0.0:
                     for c in range(k + 1, n):
-                        a[i, r, c] -= f * a[i, k, c]
-                    b[i, r] -= f * b[i, k]
+                        a[i, r, c] = a[i, r, c] - f * a[i, k, c]
+                    b[i, r] = b[i, r] - f * b[i, k]
     if bad == 0:
         for kk in range(n):
             k = n - 1 - kk
@@ -131,9 +134,9 @@ def bordered_tridiagonal_factor(a: ti.template(), piv: ti.template(), i: ti.i32,
                     f = a[i, r0 + r, r0 + c] * inv
                     a[i, r0 + r, r0 + c] = f
                     for m in range(c + 1, 4):
-                        a[i, r0 + r, r0 + m] -= f * a[i, r0 + c, r0 + m]
+                        a[i, r0 + r, r0 + m] = a[i, r0 + r, r0 + m] - (f * a[i, r0 + c, r0 + m])
                     for m in range(4):
-                        a[i, r0 + r, p0 + m] -= f * a[i, r0 + c, p0 + m]
+                        a[i, r0 + r, p0 + m] = a[i, r0 + r, p0 + m] - (f * a[i, r0 + c, p0 + m])
         if bad == 0:
             for cc in range(4):
                 c = 3 - cc
@@ -149,7 +152,7 @@ def bordered_tridiagonal_factor(a: ti.template(), piv: ti.template(), i: ti.i32,
                     s = 0.0
                     for u in range(4):
                         s += a[i, p0 + r, r0 + u] * a[i, r0 + u, p0 + m]
-                    a[i, p0 + r, p0 + m] -= s
+                    a[i, p0 + r, p0 + m] = a[i, p0 + r, p0 + m] - s
     # the root block: dense LU, partial pivoting
     if bad == 0:
         for k in range(ROOT_SIZE):
@@ -180,7 +183,7 @@ def bordered_tridiagonal_factor(a: ti.template(), piv: ti.template(), i: ti.i32,
                     if f != 0.0:
                         for c in range(k + 1, ROOT_SIZE):
                             cr = root_index(c, nq)
-                            a[i, rr, cr] -= f * a[i, kr, cr]
+                            a[i, rr, cr] = a[i, rr, cr] - f * a[i, kr, cr]
     return bad
 
 
@@ -200,7 +203,7 @@ def bordered_tridiagonal_resolve(a: ti.template(), b: ti.template(), piv: ti.tem
                 b[i, r0 + c] = b[i, r0 + pc]
                 b[i, r0 + pc] = tmp
             for r in range(c + 1, 4):
-                b[i, r0 + r] -= a[i, r0 + r, r0 + c] * b[i, r0 + c]
+                b[i, r0 + r] = b[i, r0 + r] - (a[i, r0 + r, r0 + c] * b[i, r0 + c])
         for cc in range(4):      # U: g_k = D̃_k⁻¹ b_k
             c = 3 - cc
             s = b[i, r0 + c]
@@ -211,7 +214,7 @@ def bordered_tridiagonal_resolve(a: ti.template(), b: ti.template(), piv: ti.tem
             s = 0.0
             for u in range(4):
                 s += a[i, p0 + r, r0 + u] * b[i, r0 + u]
-            b[i, p0 + r] -= s
+            b[i, p0 + r] = b[i, p0 + r] - s
     for k in range(ROOT_SIZE):
         kr = root_index(k, nq)
         pk = piv[i, 4 * n_elem + k]
@@ -222,7 +225,7 @@ def bordered_tridiagonal_resolve(a: ti.template(), b: ti.template(), piv: ti.tem
             b[i, pr] = tmp
         for r in range(k + 1, ROOT_SIZE):
             rr = root_index(r, nq)
-            b[i, rr] -= a[i, rr, kr] * b[i, kr]
+            b[i, rr] = b[i, rr] - a[i, rr, kr] * b[i, kr]
     for kk in range(ROOT_SIZE):
         k = ROOT_SIZE - 1 - kk
         kr = root_index(k, nq)

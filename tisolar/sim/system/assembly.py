@@ -55,13 +55,15 @@ class Assembly(Part):
         for j in ti.static(range(3)):
             mj = p.body_mass if j < 2 else p.body_inertia
             if with_matrix == 1:
-                self.state.mat[i, j, j] += cm * mj
-            self.ws.rhs[i, j] += s * mj * self.state.acc[i, j]
+                self.state.mat[i, j, j] = self.state.mat[i, j, j] + cm * mj
+            self.ws.rhs[i, j] = self.ws.rhs[i, j] + (s * mj * self.state.acc[i, j])
 
     @ti.func
     def panel(self, i, cm, ck, s, load_factor, with_matrix):
         """Consistent mass and elastic + thermal forces of the ANCF elements, element by
-        element in a fixed order (the thermal loads are Workspace.elem_load)."""
+        element in a fixed order (the thermal loads are Workspace.elem_load). The sums into
+        the fields are written x = x + v: ``x += v`` on a field is an atomic add, which costs
+        and keeps LLVM from vectorising (benchmarks/lanes.py)."""
         p = self.model.par[i]
         l = p.elem_length
         for e in range(self.n_elem):
@@ -89,15 +91,16 @@ class Assembly(Part):
                         mkm = rl * self.model.mass_pattern[k, m] * sk * (1.0 if m % 2 == 0 else l)
                         r_a += s * mkm * acc[b]
                     if with_matrix == 1:
-                        self.state.mat[i, base + a, base + b] += ck * kel[a, b] + cm * mkm
-                self.ws.rhs[i, base + a] += r_a
+                        m_ab = self.state.mat[i, base + a, base + b]
+                        self.state.mat[i, base + a, base + b] = m_ab + (ck * kel[a, b] + cm * mkm)
+                self.ws.rhs[i, base + a] = self.ws.rhs[i, base + a] + r_a
 
     @ti.func
     def tip_load(self, i, s, load_factor):
         p = self.model.par[i]
         tip = node_base(self.n_elem)
-        self.ws.rhs[i, tip] -= s * load_factor * p.tip_load_force_x
-        self.ws.rhs[i, tip + 1] -= s * load_factor * p.tip_load_force_y
+        self.ws.rhs[i, tip] = self.ws.rhs[i, tip] - (s * load_factor * p.tip_load_force_x)
+        self.ws.rhs[i, tip + 1] = self.ws.rhs[i, tip + 1] - (s * load_factor * p.tip_load_force_y)
 
     @ti.func
     def clamp_body(self, i, with_matrix):
