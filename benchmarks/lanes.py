@@ -32,7 +32,6 @@ Command:
 import argparse
 import math
 import os
-import time
 
 import numpy as np
 
@@ -56,6 +55,7 @@ def main(argv=None):
     from tisolar.sim.integrator import MODE_STEP
     from tisolar.sim.kernels.ancf import GAUSS_W, GAUSS_XI
     from tisolar.sim.kernels.layout import node_base
+    from profile_step import seconds_per_launch     # benchmarks/, this script's folder
     from tisolar.sim.kernels.linalg import ROOT_SIZE, bordered_tridiagonal_factor, bordered_tridiagonal_resolve, root_index
 
     lanes = [int(x) for x in args.lanes.split(",")]
@@ -114,6 +114,31 @@ def main(argv=None):
         gx, gw = GAUSS_XI, GAUSS_W
         mp = mass_pattern.tolist()
 
+        fs = ti.Vector.field(L, ti.f64, shape=(n // L, 8))
+
+        @ti.func
+        def residual_rows(j, base, l, rho_a):
+            """s·(the element's forces fs + its consistent mass × q̈) added to its 8 rows, in
+            Assembly.panel's order (the mass entry ρA l P[k, m] scaled by l on slope rows)."""
+            rl = rho_a * l
+            for a in ti.static(range(8)):
+                k, d = ti.static(a // 2, a % 2)
+                r_a = s * fs[j, a]
+                for b in ti.static(range(8)):
+                    if ti.static(b % 2 == d):
+                        m = ti.static(b // 2)
+                        mkm = rl * mp[k][m]
+                        if ti.static(k % 2 == 1):
+                            mkm = mkm * l
+                        else:
+                            mkm = mkm * 1.0
+                        if ti.static(m % 2 == 1):
+                            mkm = mkm * l
+                        else:
+                            mkm = mkm * 1.0
+                        r_a += s * mkm * av[j, base + b]
+                rv[j, base + a] = rv[j, base + a] + r_a
+
         if args.a32 == "pow":
             @ti.func
             def inv_a32(a):
@@ -165,26 +190,9 @@ def main(argv=None):
                             dg1 = -n1[k, :] * rpp0 + n2[k, :] * rp0
                             force[2 * k, :] += w * (s_ax * 0.5 * da0 + s_b * (a32 * dg0 + c2 * da0))
                             force[2 * k + 1, :] += w * (s_ax * 0.5 * da1 + s_b * (a32 * dg1 + c2 * da1))
-                    rl = rho_a * l
                     for a in ti.static(range(8)):
-                        k, d = ti.static(a // 2, a % 2)
-                        r_a = s * force[a, :]
-                        for b in ti.static(range(8)):
-                            if ti.static(b % 2 == d):
-                                m = ti.static(b // 2)
-                                mkm = rl * mp[k][m]
-                                if ti.static(k % 2 == 1):
-                                    mkm = mkm * l
-                                else:
-                                    mkm = mkm * 1.0
-                                if ti.static(m % 2 == 1):
-                                    mkm = mkm * l
-                                else:
-                                    mkm = mkm * 1.0
-                                r_a += s * mkm * av[j, base + b]
-                        rv[j, base + a] += r_a
-
-        fs = ti.Vector.field(L, ti.f64, shape=(n // L, 8))
+                        fs[j, a] = force[a, :]
+                    residual_rows(j, base, l, rho_a)
 
         @ti.kernel
         def panel_lanes_flat():
@@ -237,24 +245,7 @@ def main(argv=None):
                             dg1 = -c1 * rpp0 + c2_ * rp0
                             fs[j, 2 * k] = fs[j, 2 * k] + w * (s_ax * 0.5 * da0 + s_b * (a32 * dg0 + c2 * da0))
                             fs[j, 2 * k + 1] = fs[j, 2 * k + 1] + w * (s_ax * 0.5 * da1 + s_b * (a32 * dg1 + c2 * da1))
-                    rl = rho_a * l
-                    for a in ti.static(range(8)):
-                        k, d = ti.static(a // 2, a % 2)
-                        r_a = s * fs[j, a]
-                        for b in ti.static(range(8)):
-                            if ti.static(b % 2 == d):
-                                m = ti.static(b // 2)
-                                mkm = rl * mp[k][m]
-                                if ti.static(k % 2 == 1):
-                                    mkm = mkm * l
-                                else:
-                                    mkm = mkm * 1.0
-                                if ti.static(m % 2 == 1):
-                                    mkm = mkm * l
-                                else:
-                                    mkm = mkm * 1.0
-                                r_a += s * mkm * av[j, base + b]
-                        rv[j, base + a] = rv[j, base + a] + r_a
+                    residual_rows(j, base, l, rho_a)
 
         @ti.func
         def swap_lanes(b: ti.template(), j, r0, c: ti.template(), pc):
@@ -279,7 +270,7 @@ def main(argv=None):
                     for c in ti.static(range(4)):
                         swap_lanes(rv, j, r0, c, pv[j, 4 * (k - 1) + c])
                         for r in ti.static(range(c + 1, 4)):
-                            rv[j, r0 + r] -= mv[j, r0 + r, r0 + c] * rv[j, r0 + c]
+                            rv[j, r0 + r] = rv[j, r0 + r] - (mv[j, r0 + r, r0 + c] * rv[j, r0 + c])
                     for cc in ti.static(range(4)):
                         c = ti.static(3 - cc)
                         sv = rv[j, r0 + c]
@@ -290,7 +281,7 @@ def main(argv=None):
                         sv = V(0.0)
                         for u in ti.static(range(4)):
                             sv += mv[j, p0 + r, r0 + u] * rv[j, r0 + u]
-                        rv[j, p0 + r] -= sv
+                        rv[j, p0 + r] = rv[j, p0 + r] - (sv)
                 for k in range(ROOT_SIZE):
                     kr = root_index(k, nq)
                     pk = pv[j, 4 * ne + k]
@@ -306,7 +297,7 @@ def main(argv=None):
                     rv[j, kr] = new_k
                     for r in range(k + 1, ROOT_SIZE):
                         rr = root_index(r, nq)
-                        rv[j, rr] -= mv[j, rr, kr] * rv[j, kr]
+                        rv[j, rr] = rv[j, rr] - (mv[j, rr, kr] * rv[j, kr])
                 for kk in range(ROOT_SIZE):
                     k = ROOT_SIZE - 1 - kk
                     kr = root_index(k, nq)
@@ -341,16 +332,7 @@ def main(argv=None):
                     set_b=lambda x: rv.from_numpy(to_lanes(x)), get_b=lambda: from_lanes(rv.to_numpy()))
 
     def timed(fn, before=None):
-        total = 0.0
-        for _ in range(args.repeat):
-            if before:
-                before()
-            ti.sync()
-            t0 = time.perf_counter()
-            fn()
-            ti.sync()
-            total += time.perf_counter() - t0
-        return total / args.repeat / n * 1e9          # ns per instance
+        return seconds_per_launch(fn, repeat=args.repeat, before=before) / n * 1e9     # ns per instance
 
     set_rhs = lambda: ws.rhs.from_numpy(np.pad(b_np, ((0, ws.rhs.shape[0] - n), (0, ws.rhs.shape[1] - ns))))  # noqa: E731
     panel_today()

@@ -17,6 +17,22 @@ import os
 import time
 
 
+def seconds_per_launch(fn, *a, repeat: int, before=None) -> float:
+    """Mean wall time [s] of ``fn(*a)``, a Taichi kernel, over ``repeat`` launches, each
+    after ``before()`` (untimed) and between two ``ti.sync()``."""
+    import taichi as ti
+    total = 0.0
+    for _ in range(repeat):
+        if before:
+            before()
+        ti.sync()
+        t0 = time.perf_counter()
+        fn(*a)
+        ti.sync()
+        total += time.perf_counter() - t0
+    return total / repeat
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--n", type=int, default=1024)
@@ -79,16 +95,7 @@ def main(argv=None):
         if before:
             before()
         fn(*a)                            # compile
-        total = 0.0
-        for _ in range(args.repeat):
-            if before:
-                before()
-            ti.sync()
-            t0 = time.perf_counter()
-            fn(*a)
-            ti.sync()
-            total += time.perf_counter() - t0
-        return total / args.repeat * (os.cpu_count() or 1) / n * 1e6
+        return seconds_per_launch(fn, *a, repeat=args.repeat, before=before) * (os.cpu_count() or 1) / n * 1e6
 
     cores = os.cpu_count() or 1
     rows = [("full assembly (matrix + rhs)", timed(assemble, 1)),
