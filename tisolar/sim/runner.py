@@ -183,7 +183,7 @@ def _run_chunk(params, labels, t_end, output_dt, arch, progress, sleeve_wear, t0
     wear = eng.state.wear.to_numpy()[:len(params)]
     summary = _summary(eng, params, labels, rec, _table(rec, keep, OUTPUT_NAMES), t_end, available, wear)
     ts = _table(grid, keep, SERIES_NAMES)
-    intervals = pd.DataFrame(blocks, columns=["t_start", "t_end", "wall"])
+    intervals = pd.DataFrame(np.array(blocks, dtype=float).reshape(-1, 3), columns=["t_start", "t_end", "wall"])
     return (summary, ts, _wear_profiles(eng, wear), intervals), compile_time, wall
 
 
