@@ -63,7 +63,6 @@ class GeneralizedAlpha:
 
     def __init__(self, model: Model, state: State, workspace: Workspace):
         self.model, self.state, self.ws = model, state, workspace
-        self._no_record = None     # the recording arrays of a launch that does not record
         d: Dims = model.dims
         self.n_elem, self.nq, self.ns = d.elem_count, d.q_count, d.system_size
         parts = (model, state, workspace)
@@ -78,6 +77,7 @@ class GeneralizedAlpha:
                                    controller=self.controller)
         self.recorder = Recorder(*parts, thermal=self.thermal, joint=self.joint, hinge=self.hinge,
                                  controller=self.controller, energy=self.energy)
+        self._no_record = self.recorder.segment_arrays(1, 1)    # the arrays of a launch that does not record
 
     # ------------------------------------------------------------- kernels
     @ti.kernel
@@ -385,8 +385,6 @@ class GeneralizedAlpha:
 
     def advance(self, t_target: float) -> None:
         """Advance every running instance to ``t_target`` [s]."""
-        if self._no_record is None:
-            self._no_record = self.recorder.segment_arrays(1, 1)
         self._advance(self.n_active, np.array([float(t_target)]), instance_spread(self.n_active), 0,
                       *self._no_record)
 

@@ -192,8 +192,9 @@ class Recorder(Part):
     def refresh_failed(self, n_active: int, frame, failed_at) -> int:
         """Frames of the failed instances computed afresh (segment_row); the number failed at
         the last segment end."""
-        if failed_at.any():
-            frame[failed_at == 1] = np.repeat(self.record(n_active)[:, None, :], frame.shape[1], axis=1)[failed_at == 1]
+        rows, ends = np.nonzero(failed_at)
+        if len(rows):
+            frame[rows, ends] = self.record(n_active)[rows]
         return int(failed_at[:, -1].sum())
 
     def record_segment(self, n_active: int, t_grid: float):
