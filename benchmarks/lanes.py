@@ -148,6 +148,18 @@ def main(argv=None):
             def inv_a32(a):
                 return 1.0 / (a * ti.sqrt(a))    # as kernels/ancf.py writes it
 
+        @ti.func
+        def gauss_terms(rp0, rp1, rpp0, rpp1, ea, ei, eps_t, kap_t):
+            """kernels/ancf.py's terms at a Gauss point from r′ and r″: (a^-3/2, the c2 of ∂κ,
+            the axial and the bending stress resultants), in its order."""
+            a = rp0 * rp0 + rp1 * rp1
+            eps = 0.5 * (a - 1.0)
+            g_cross = rp0 * rpp1 - rp1 * rpp0
+            a32 = inv_a32(a)
+            kappa = g_cross * a32
+            c2 = -1.5 * g_cross * a32 / a
+            return a32, c2, ea * (eps - eps_t), ei * (kappa - kap_t)
+
         @ti.kernel
         def panel_lanes():
             for j in range(n // L):
@@ -175,14 +187,7 @@ def main(argv=None):
                             rp1 += n1[k, :] * ev[2 * k + 1, :]
                             rpp0 += n2[k, :] * ev[2 * k, :]
                             rpp1 += n2[k, :] * ev[2 * k + 1, :]
-                        a = rp0 * rp0 + rp1 * rp1
-                        eps = 0.5 * (a - 1.0)
-                        g_cross = rp0 * rpp1 - rp1 * rpp0
-                        a32 = inv_a32(a)
-                        kappa = g_cross * a32
-                        c2 = -1.5 * g_cross * a32 / a
-                        s_ax = ea * (eps - eps_t)
-                        s_b = ei * (kappa - kap_t)
+                        a32, c2, s_ax, s_b = gauss_terms(rp0, rp1, rpp0, rpp1, ea, ei, eps_t, kap_t)
                         for k in ti.static(range(4)):
                             da0 = 2.0 * n1[k, :] * rp0
                             da1 = 2.0 * n1[k, :] * rp1
@@ -228,14 +233,7 @@ def main(argv=None):
                             rp1 += c1 * qv[j, base + 2 * k + 1]
                             rpp0 += c2_ * qv[j, base + 2 * k]
                             rpp1 += c2_ * qv[j, base + 2 * k + 1]
-                        a = rp0 * rp0 + rp1 * rp1
-                        eps = 0.5 * (a - 1.0)
-                        g_cross = rp0 * rpp1 - rp1 * rpp0
-                        a32 = inv_a32(a)
-                        kappa = g_cross * a32
-                        c2 = -1.5 * g_cross * a32 / a
-                        s_ax = ea * (eps - eps_t)
-                        s_b = ei * (kappa - kap_t)
+                        a32, c2, s_ax, s_b = gauss_terms(rp0, rp1, rpp0, rpp1, ea, ei, eps_t, kap_t)
                         for k in ti.static(range(4)):
                             c1 = n10 if ti.static(k == 0) else n11 if ti.static(k == 1) else n12 if ti.static(k == 2) else n13
                             c2_ = n20 if ti.static(k == 0) else n21 if ti.static(k == 1) else n22 if ti.static(k == 2) else n23
