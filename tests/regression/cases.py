@@ -82,7 +82,7 @@ REFERENCE = {
     # channel table reproduced the previous tables bit for bit. Then: `impacts` of a fixed or ideal
     # joint is NaN (it was 0), like every other clearance result; nothing else moved.
     # 2026-12-17 (fifth session): the ANCF curvature's |r′|⁻³ as 1/(a·√a) instead of a ** -1.5
-    # (pow, a libm call per Gauss point; the panel's residual 1.4–1.6× faster, a step ~15 %,
+    # (pow, a libm call per Gauss point; the panel's residual ≈ 1.4× faster, a step 1.12–1.27×,
     # docs/performance.md). Every case moved by round-off amplified by the latch and the
     # rattling, and every quantity of every case stayed within the previous table's measured
     # tolerances (checked against them before regenerating: 0 of the results and 0 of the
