@@ -135,8 +135,9 @@ class GeneralizedAlpha:
         self.thermal.element_loads(i, t1)
         for j in range(self.nq):
             a_new = (self.state.acc[i, j] - am * self.state.agen[i, j]) / (1.0 - am)  # predictor q̈₊ = q̈
-            self.state.q[i, j] += h * self.state.v[i, j] + h * h * ((0.5 - be) * self.state.agen[i, j] + be * a_new)
-            self.state.v[i, j] += h * ((1.0 - ga) * self.state.agen[i, j] + ga * a_new)
+            q_j, v_j, a_j = self.state.q[i, j], self.state.v[i, j], self.state.agen[i, j]
+            self.state.q[i, j] = q_j + (h * v_j + h * h * ((0.5 - be) * a_j + be * a_new))
+            self.state.v[i, j] = v_j + (h * ((1.0 - ga) * a_j + ga * a_new))
             self.state.agen[i, j] = a_new
         s = h * h * be
         cm = (1.0 - am) / (1.0 - af)
@@ -174,7 +175,7 @@ class GeneralizedAlpha:
                 bad = self.linear.factor(i)
                 if bad == 0 and structured:
                     self.state.jac_h[i] = h
-                self.state.jac_count[i] += 1
+                self.state.jac_count[i] = self.state.jac_count[i] + 1
             if bad == 0 and structured:
                 self.linear.resolve(i)
             it += 1
@@ -189,14 +190,14 @@ class GeneralizedAlpha:
                 qmax = 1.0
                 for j in range(self.nq):
                     dq = self.ws.rhs[i, j]
-                    self.state.q[i, j] += dq
-                    self.state.v[i, j] += gq * dq
-                    self.state.acc[i, j] += bq * dq
-                    self.state.agen[i, j] += aq * dq
+                    self.state.q[i, j] = self.state.q[i, j] + dq
+                    self.state.v[i, j] = self.state.v[i, j] + (gq * dq)
+                    self.state.acc[i, j] = self.state.acc[i, j] + (bq * dq)
+                    self.state.agen[i, j] = self.state.agen[i, j] + (aq * dq)
                     dmax = ti.max(dmax, ti.abs(dq))
                     qmax = ti.max(qmax, ti.abs(self.state.q[i, j]))
                 for k in ti.static(range(3)):
-                    self.state.lam[i, k] += self.ws.rhs[i, self.nq + k] / s
+                    self.state.lam[i, k] = self.state.lam[i, k] + (self.ws.rhs[i, self.nq + k] / s)
                 if ti.math.isnan(dmax):
                     reason = FailReason.NON_FINITE_STATE
                     it = max_iter
@@ -353,9 +354,9 @@ class GeneralizedAlpha:
         self.state.dt[i] = dt
         self.state.status[i] = status
         self.state.streak[i] = streak
-        self.state.step_count[i] += steps
-        self.state.reject_count[i] += rejects
-        self.state.newton_count[i] += iters
+        self.state.step_count[i] = self.state.step_count[i] + steps
+        self.state.reject_count[i] = self.state.reject_count[i] + rejects
+        self.state.newton_count[i] = self.state.newton_count[i] + iters
         for m in ti.static(range(self.model.dims.metric_count)):
             self.state.metric_max[i, m] = mets[m]
 

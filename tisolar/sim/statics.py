@@ -48,10 +48,10 @@ class Statics:
                     dmax = 0.0
                     if finite == 1 and bad == 0:
                         for j in range(self.nq):
-                            self.state.q[i, j] += self.ws.rhs[i, j]
+                            self.state.q[i, j] = self.state.q[i, j] + self.ws.rhs[i, j]
                             dmax = ti.max(dmax, ti.abs(self.ws.rhs[i, j]))
                         for k in ti.static(range(3)):
-                            self.state.lam[i, k] += self.ws.rhs[i, self.nq + k]
+                            self.state.lam[i, k] = self.state.lam[i, k] + self.ws.rhs[i, self.nq + k]
                     it += 1
                     if finite == 0:
                         self.fail(i, FailReason.NON_FINITE_STATE, t_eval)
@@ -66,7 +66,7 @@ class Statics:
                         done = 1
                 if done == 0:
                     self.fail(i, FailReason.STATIC_NOT_CONVERGED, t_eval)
-                self.state.newton_count[i] += it
+                self.state.newton_count[i] = self.state.newton_count[i] + it
 
     @ti.func
     def fail(self, i, reason, t):

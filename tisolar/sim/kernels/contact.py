@@ -213,4 +213,4 @@ def add_contact_tangent(mat: ti.template(), i: ti.i32, x: ti.template(), xd: ti.
         col = b % 7
         w = ck if b < 7 else cc
         for a in ti.static(range(7)):
-            mat[i, a, col] += -w * dq[a]
+            mat[i, a, col] = mat[i, a, col] + (-w * dq[a])

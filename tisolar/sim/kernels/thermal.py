@@ -40,8 +40,8 @@ def thomas_solve_inplace(a: ti.template(), b: ti.template(), c: ti.template(), d
     """
     for k in range(1, n):
         w = a[i, k] / b[i, k - 1]
-        b[i, k] -= w * c[i, k - 1]
-        d[i, k] -= w * d[i, k - 1]
+        b[i, k] = b[i, k] - (w * c[i, k - 1])
+        d[i, k] = d[i, k] - (w * d[i, k - 1])
     d[i, n - 1] /= b[i, n - 1]
     for kk in range(1, n):
         k = n - 1 - kk

@@ -94,6 +94,6 @@ def archard_deposit(wear: ti.template(), i: ti.i32, bins: ti.i32, centre: ti.f64
         k = (k_lo + kk) % bins
         if k < 0:
             k += bins
-        wear[i, k] += volume * (g_hi - g_lo) / total / (length * bin_radius(prof, i, k, rs, worn) * width)
+        wear[i, k] = wear[i, k] + (volume * (g_hi - g_lo) / total / (length * bin_radius(prof, i, k, rs, worn) * width))
         g_lo = g_hi
     return volume

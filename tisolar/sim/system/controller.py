@@ -61,8 +61,8 @@ class Controller(Part):
             fc = self.force(i, t)
             for j in ti.static(range(3)):
                 if self.axis_on(i, j) == 1:
-                    self.ws.rhs[i, j] -= s * fc[j]
+                    self.ws.rhs[i, j] = self.ws.rhs[i, j] - (s * fc[j])
                     if with_matrix == 1:
-                        self.state.mat[i, j, j] += ck * p.controller_kp + cc * p.controller_kd
+                        self.state.mat[i, j, j] = self.state.mat[i, j, j] + (ck * p.controller_kp + cc * p.controller_kd)
         if p.drive_enabled == 1:
-            self.ws.rhs[i, 1] -= s * self.drive(i, t)
+            self.ws.rhs[i, 1] = self.ws.rhs[i, 1] - (s * self.drive(i, t))

@@ -157,7 +157,7 @@ class EnergyLedger(Part):
             pw = self.powers(i, t)
             for k in ti.static(range(len(_LEDGER_POWERS))):
                 j = ti.static(_W[_LEDGER_POWERS[k]])
-                self.state.work[i, j] += 0.5 * (self.state.power_prev[i, j] + pw[k]) * h
+                self.state.work[i, j] = self.state.work[i, j] + (0.5 * (self.state.power_prev[i, j] + pw[k]) * h)
                 self.state.power_prev[i, j] = pw[k]
             w_th = 0.0
             for e in range(self.n_elem):
@@ -172,7 +172,7 @@ class EnergyLedger(Part):
                                    - self.element_strain(self.state.q, i, e, e0, k0))
                 self.state.loads_prev[i, e, 0] = e1
                 self.state.loads_prev[i, e, 1] = k1
-            self.state.work[i, ti.static(_W["thermal_work"])] += w_th
+            self.state.work[i, ti.static(_W["thermal_work"])] = self.state.work[i, ti.static(_W["thermal_work"])] + w_th
 
     @ti.func
     def residual(self, i, energy):

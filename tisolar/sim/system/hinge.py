@@ -67,9 +67,10 @@ class Hinge(Part):
                 t_phi += dl
                 t_phid += dld
             for a in ti.static(range(3)):
-                self.ws.rhs[i, idx[a]] -= s * torque * g[a]
+                self.ws.rhs[i, idx[a]] = self.ws.rhs[i, idx[a]] - (s * torque * g[a])
                 if with_matrix == 1:
                     for b in ti.static(range(3)):
-                        self.state.mat[i, idx[a], idx[b]] += -ck * (t_phi * g[a] * g[b] + torque * hphi[a, b]
-                                                                  + t_phid * g[a] * hv[b]) \
-                            - cc * t_phid * g[a] * g[b]
+                        m_ab = self.state.mat[i, idx[a], idx[b]]
+                        self.state.mat[i, idx[a], idx[b]] = m_ab + (
+                            -ck * (t_phi * g[a] * g[b] + torque * hphi[a, b] + t_phid * g[a] * hv[b])
+                            - cc * t_phid * g[a] * g[b])

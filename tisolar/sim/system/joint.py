@@ -131,14 +131,14 @@ class Joint(Part):
         x, xd = self.local(i)
         qf, _, _, _, _, _, phi, _ = self.contact_force(i, x, xd, NO_START)
         for a in ti.static(range(7)):
-            self.ws.rhs[i, a] -= s * qf[a]
+            self.ws.rhs[i, a] = self.ws.rhs[i, a] - (s * qf[a])
         if with_matrix == 1:
             if self.model.sleeve_worn[i] == 1:
                 for b in range(7):
                     dq = self.contact_force_derivative(i, x, xd, b, 0, phi)
                     dv = self.contact_force_derivative(i, x, xd, b, 1, phi)
                     for a in ti.static(range(7)):
-                        self.state.mat[i, a, b] += -ck * dq[a] - cc * dv[a]
+                        self.state.mat[i, a, b] = self.state.mat[i, a, b] + (-ck * dq[a] - cc * dv[a])
             else:
                 add_contact_tangent(
                     self.state.mat, i, x, xd, p.body_hinge_x, p.body_hinge_y, p.joint_sleeve_radius,
@@ -190,17 +190,17 @@ class Joint(Part):
         x, xd = self.local(i)
         _, fn, ft, delta, vt, dd, phi, _arm = self.contact_force(i, x, xd, NO_START)
         pd, pf = self.contact_powers(i, fn, ft, delta, vt, dd)
-        self.state.work[i, _DAMP] += 0.5 * (self.state.power_prev[i, _DAMP] + pd) * h
-        self.state.work[i, _FRIC] += 0.5 * (self.state.power_prev[i, _FRIC] + pf) * h
+        self.state.work[i, _DAMP] = self.state.work[i, _DAMP] + (0.5 * (self.state.power_prev[i, _DAMP] + pd) * h)
+        self.state.work[i, _FRIC] = self.state.work[i, _FRIC] + (0.5 * (self.state.power_prev[i, _FRIC] + pf) * h)
         self.state.power_prev[i, _DAMP] = pd
         self.state.power_prev[i, _FRIC] = pf
         if delta > 0.0:
             if self.state.contact_on[i] == 0:
                 self.state.contact_on[i] = 1
                 self.state.contact_vel0[i] = ti.max(dd, p.joint_min_impact_velocity)
-                self.state.impact_count[i] += 1
+                self.state.impact_count[i] = self.state.impact_count[i] + 1
             slip = ti.abs(vt) * h
-            self.state.slip_total[i] += slip
+            self.state.slip_total[i] = self.state.slip_total[i] + slip
             if fn > 0.0 and slip > 0.0:
                 worn = self.model.sleeve_worn[i]
                 ang = phi
@@ -208,7 +208,7 @@ class Joint(Part):
                     off = self.hinge_offset_body(i, 3)
                     ang = ti.atan2(off[1], off[0])
                 half = strip_half_angle(delta, self.contact_curvature(i, ang, worn), p.joint_clearance)
-                self.state.work[i, _NORMAL] += fn * slip
+                self.state.work[i, _NORMAL] = self.state.work[i, _NORMAL] + (fn * slip)
                 archard_deposit(self.state.wear, i, self.n_bins, ang, half, fn, slip, p.wear_k,
                                 p.wear_hinge_length, p.joint_contact_exponent - 0.5, p.joint_sleeve_radius,
                                 self.model.sleeve_wear, worn)
@@ -251,11 +251,11 @@ class Joint(Part):
                     self.state.mat[i, k, row] = -1.0
                     self.state.mat[i, row, 2] = jac_th[k]
                     self.state.mat[i, 2, row] = jac_th[k]
-                self.ws.rhs[i, 3 + k] += s * self.state.lam[i, k]
-                self.ws.rhs[i, k] -= s * self.state.lam[i, k]
-                self.ws.rhs[i, 2] += s * self.state.lam[i, k] * jac_th[k]
+                self.ws.rhs[i, 3 + k] = self.ws.rhs[i, 3 + k] + (s * self.state.lam[i, k])
+                self.ws.rhs[i, k] = self.ws.rhs[i, k] - (s * self.state.lam[i, k])
+                self.ws.rhs[i, 2] = self.ws.rhs[i, 2] + (s * self.state.lam[i, k] * jac_th[k])
             if with_matrix == 1:
-                self.state.mat[i, 2, 2] += ck * (self.state.lam[i, 0] * rhx + self.state.lam[i, 1] * rhy)   # (Φ_qᵀλ)_θθ, Φ_θθ = R h
+                self.state.mat[i, 2, 2] = self.state.mat[i, 2, 2] + (ck * (self.state.lam[i, 0] * rhx + self.state.lam[i, 1] * rhy))   # (Φ_qᵀλ)_θθ, Φ_θθ = R h
         if p.joint_kind == JointKind.FIXED:
             sx = self.state.q[i, 5]
             sy = self.state.q[i, 6]
@@ -263,9 +263,9 @@ class Joint(Part):
             jx = -sn
             jy = c
             jt = -c * sx - sn * sy
-            self.ws.rhs[i, 5] += s * self.state.lam[i, 2] * jx
-            self.ws.rhs[i, 6] += s * self.state.lam[i, 2] * jy
-            self.ws.rhs[i, 2] += s * self.state.lam[i, 2] * jt
+            self.ws.rhs[i, 5] = self.ws.rhs[i, 5] + (s * self.state.lam[i, 2] * jx)
+            self.ws.rhs[i, 6] = self.ws.rhs[i, 6] + (s * self.state.lam[i, 2] * jy)
+            self.ws.rhs[i, 2] = self.ws.rhs[i, 2] + (s * self.state.lam[i, 2] * jt)
             if with_matrix == 1:
                 self.state.mat[i, row, 5] = jx
                 self.state.mat[i, 5, row] = jx
@@ -274,11 +274,11 @@ class Joint(Part):
                 self.state.mat[i, row, 2] = jt
                 self.state.mat[i, 2, row] = jt
                 l2 = ck * self.state.lam[i, 2]
-                self.state.mat[i, 2, 2] += l2 * (sn * sx - c * sy)
-                self.state.mat[i, 2, 5] += -l2 * c
-                self.state.mat[i, 5, 2] += -l2 * c
-                self.state.mat[i, 2, 6] += -l2 * sn
-                self.state.mat[i, 6, 2] += -l2 * sn
+                self.state.mat[i, 2, 2] = self.state.mat[i, 2, 2] + (l2 * (sn * sx - c * sy))
+                self.state.mat[i, 2, 5] = self.state.mat[i, 2, 5] + (-l2 * c)
+                self.state.mat[i, 5, 2] = self.state.mat[i, 5, 2] + (-l2 * c)
+                self.state.mat[i, 2, 6] = self.state.mat[i, 2, 6] + (-l2 * sn)
+                self.state.mat[i, 6, 2] = self.state.mat[i, 6, 2] + (-l2 * sn)
         else:
             if with_matrix == 1:
                 self.state.mat[i, nq + 2, nq + 2] = 1.0

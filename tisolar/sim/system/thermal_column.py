@@ -203,12 +203,12 @@ class ThermalColumns(Part):
             x1 = self.ws.tri_x[i, j + 1]
             o0 = self.ws.temp0[i, e, j]
             o1 = self.ws.temp0[i, e, j + 1]
-            self.ws.tri_d[i, j] -= cap * (x0 - o0) + g * (th * (x0 - x1) + (1.0 - th) * (o0 - o1))
-            self.ws.tri_d[i, j + 1] -= cap * (x1 - o1) + g * (th * (x1 - x0) + (1.0 - th) * (o1 - o0))
-            self.ws.tri_b[i, j] += cap + th * g
-            self.ws.tri_b[i, j + 1] += cap + th * g
-            self.ws.tri_c[i, j] -= th * g
-            self.ws.tri_a[i, j + 1] -= th * g
+            self.ws.tri_d[i, j] = self.ws.tri_d[i, j] - (cap * (x0 - o0) + g * (th * (x0 - x1) + (1.0 - th) * (o0 - o1)))
+            self.ws.tri_d[i, j + 1] = self.ws.tri_d[i, j + 1] - (cap * (x1 - o1) + g * (th * (x1 - x0) + (1.0 - th) * (o1 - o0)))
+            self.ws.tri_b[i, j] = self.ws.tri_b[i, j] + (cap + th * g)
+            self.ws.tri_b[i, j + 1] = self.ws.tri_b[i, j + 1] + (cap + th * g)
+            self.ws.tri_c[i, j] = self.ws.tri_c[i, j] - (th * g)
+            self.ws.tri_a[i, j + 1] = self.ws.tri_a[i, j + 1] - (th * g)
         # radiation to space (0 K) from both faces, absorbed sun on the upper face
         xb = self.ws.tri_x[i, 0]
         ob = self.ws.temp0[i, e, 0]
@@ -216,10 +216,10 @@ class ThermalColumns(Part):
         ot = self.ws.temp0[i, e, nt - 1]
         eu = p.panel_emissivity_up
         el = p.panel_emissivity_low
-        self.ws.tri_d[i, 0] -= th * el * sig * xb ** 4 + (1.0 - th) * el * sig * ob ** 4
-        self.ws.tri_b[i, 0] += th * 4.0 * el * sig * xb ** 3
-        self.ws.tri_d[i, nt - 1] -= th * (eu * sig * xt ** 4 - q_abs1) + (1.0 - th) * (eu * sig * ot ** 4 - q_abs0)
-        self.ws.tri_b[i, nt - 1] += th * 4.0 * eu * sig * xt ** 3
+        self.ws.tri_d[i, 0] = self.ws.tri_d[i, 0] - (th * el * sig * xb ** 4 + (1.0 - th) * el * sig * ob ** 4)
+        self.ws.tri_b[i, 0] = self.ws.tri_b[i, 0] + (th * 4.0 * el * sig * xb ** 3)
+        self.ws.tri_d[i, nt - 1] = self.ws.tri_d[i, nt - 1] - (th * (eu * sig * xt ** 4 - q_abs1) + (1.0 - th) * (eu * sig * ot ** 4 - q_abs0))
+        self.ws.tri_b[i, nt - 1] = self.ws.tri_b[i, nt - 1] + (th * 4.0 * eu * sig * xt ** 3)
 
     @ti.func
     def advance(self, i, t0, dt):
@@ -253,7 +253,7 @@ class ThermalColumns(Part):
                 thomas_solve_inplace(self.ws.tri_a, self.ws.tri_b, self.ws.tri_c, self.ws.tri_d, i, nt)
                 dmax = 0.0
                 for k in range(nt):
-                    self.ws.tri_x[i, k] += self.ws.tri_d[i, k]
+                    self.ws.tri_x[i, k] = self.ws.tri_x[i, k] + (self.ws.tri_d[i, k])
                     dmax = ti.max(dmax, ti.abs(self.ws.tri_d[i, k]))
                 it += 1
                 if dmax < COLUMN_NEWTON_TOL:
