@@ -17,13 +17,17 @@ functions with a numerical load Jacobian) is kept as a row.
 Each code runs at several steps; the accuracy of each run is its max |Δθ| and max |Δtip y|
 against a step-converged run of the same code (h = 2.5e-4 s); a run counts when it keeps both
 within 1e-5 rad and 1e-4 m. The figure of merit is simulated instance-seconds per wall-second,
-and the ratio is taken between each code's fastest accurate run (Exudyn's over every setting).
+and the ratio is taken between each code's fastest accurate run (Exudyn's over every setting);
+then those two runs alternate over --rounds rounds, and the headline is the median of the
+rounds' ratios (these VMs drift by tens of per cent within minutes: a scan that runs one code
+in a slow spell moves only that code's rows — Exudyn's fastest was 70.7 in one scan and 113.9
+in the next, 2026-12-17).
 
 tisolar's kernels are compiled optimized, as a study's batch is (``TISOLAR_COMPILE`` overrides;
 on Taichi 1.7.4 the first, cold compile takes minutes, on taichi-forge about half a minute).
 
 Command (needs the peer extra: pip install -e ".[peer]"):
-    python benchmarks/vs_exudyn.py [--n 256] [--t-sim 2.0] [--steps 1e-3,2e-3,4e-3,8e-3] [--exudyn-n 8]
+    python benchmarks/vs_exudyn.py [--n 256] [--t-sim 2.0] [--steps 1e-3,2e-3,4e-3,8e-3] [--exudyn-n 8] [--rounds 5]
 """
 from __future__ import annotations
 
@@ -67,6 +71,9 @@ def main(argv=None):
     ap.add_argument("--t-sim", type=float, default=2.0, help="simulated seconds per instance")
     ap.add_argument("--exudyn-n", type=int, default=8, help="instances of each Exudyn measurement")
     ap.add_argument("--steps", default="1e-3,2e-3,4e-3,8e-3", help="step sizes each code runs at [s]")
+    ap.add_argument("--rounds", type=int, default=5,
+                    help="alternated rounds of the two codes' fastest accurate runs after the scan (the headline "
+                         "ratio is their median: a machine that drifts during the scan moves one code's rows only)")
     args = ap.parse_args(argv)
     # tisolar at its fastest: the optimized kernels a study's batch gets (compile_mode "auto"
     # would take this script's first, tiny batch for a short run and compile fast)
@@ -92,35 +99,46 @@ def main(argv=None):
         return (float(np.max(np.abs(np.interp(rt, t, th) - rth))), float(np.max(np.abs(np.interp(rt, t, tip) - rtip))))
 
     rows = []      # (runner, h, instance-s per wall-s, dθ, dtip)
+    setting = {}   # runner → Exudyn's linear solver or tisolar's Newton stop
     pool_label = f"Exudyn pool of {cores}"
     with mp.get_context("spawn").Pool(cores) as pool:
         pool.starmap(_exudyn_one, [(sunrise[0], 0.05, 1e-3, "fast")] * cores)   # import Exudyn in the workers
         for h in steps:
             for solver in SOLVERS:
                 rate, (t, tip, th) = _exudyn_rate(pool, sunrise, t_sim, h, "fast", solver)
-                rows.append((f"{pool_label}, {solver} ({SOLVERS[solver][0]}, {SOLVERS[solver][1]:g})", h, rate,
-                             *error(t, th, tip, "Exudyn")))
+                name = f"{pool_label}, {solver} ({SOLVERS[solver][0]}, {SOLVERS[solver][1]:g})"
+                setting[name] = solver
+                rows.append((name, h, rate, *error(t, th, tip, "Exudyn")))
             if h == steps[0]:
                 rate, (t, tip, th) = _exudyn_rate(pool, sunrise, t_sim, h, "loads", "dense")
                 rows.append((f"{pool_label}, first build (user loads)", h, rate, *error(t, th, tip, "Exudyn")))
-    t0 = time.perf_counter()
-    serial = [_exudyn_one(s, t_sim, steps[0], "fast") for s in sunrise[:2]]
-    rows.insert(0, ("Exudyn serial, dense", steps[0], 2 * t_sim / (time.perf_counter() - t0),
-                    *error(serial[0][0], serial[0][2], serial[0][1], "Exudyn")))
-    for h in steps:
-        for stop in NEWTON_STOPS:
+        t0 = time.perf_counter()
+        serial = [_exudyn_one(s, t_sim, steps[0], "fast") for s in sunrise[:2]]
+        rows.insert(0, ("Exudyn serial, dense", steps[0], 2 * t_sim / (time.perf_counter() - t0),
+                        *error(serial[0][0], serial[0][2], serial[0][1], "Exudyn")))
+
+        def tisolar_run(h, stop):
             ps = [p.replace({"integrator.dt": h, "integrator.newton_stop": stop}) for p in params]
             res = simulate(ps, t_end=t_sim, output_dt=0.01)
-            mine = res.instance(0)
-            rows.append((f"tisolar, one batch of {args.n}, Newton stop: {stop}", h,
-                         args.n * t_sim / res.wall_time, *error(mine["t"], mine["body_theta"], mine["tip_y"], "tisolar")))
+            return args.n * t_sim / res.wall_time, res.instance(0)
 
-    def best(prefix):
-        ok = [r for r in rows if r[0].startswith(prefix) and "first build" not in r[0]
-              and r[3] <= TARGET_THETA and r[4] <= TARGET_TIP]
-        return max(ok, key=lambda r: r[2]) if ok else None
+        for h in steps:
+            for stop in NEWTON_STOPS:
+                rate, mine = tisolar_run(h, stop)
+                name = f"tisolar, one batch of {args.n}, Newton stop: {stop}"
+                setting[name] = stop
+                rows.append((name, h, rate, *error(mine["t"], mine["body_theta"], mine["tip_y"], "tisolar")))
 
-    ex_best = best(pool_label)
+        def best(prefix):
+            ok = [r for r in rows if r[0].startswith(prefix) and "first build" not in r[0]
+                  and r[3] <= TARGET_THETA and r[4] <= TARGET_TIP]
+            return max(ok, key=lambda r: r[2]) if ok else None
+
+        ex_best, ti_best = best(pool_label), best(f"tisolar, one batch of {args.n}")
+        paired = []    # (Exudyn, tisolar) instance-s per wall-s, round after round
+        for _ in range(args.rounds if ex_best and ti_best else 0):
+            ex_rate, _ = _exudyn_rate(pool, sunrise, t_sim, ex_best[1], "fast", setting[ex_best[0]])
+            paired.append((ex_rate, tisolar_run(ti_best[1], setting[ti_best[0]])[0]))
     d_codes = error(t_ex, th_ex, tip_ex, "tisolar")
     print(f"ideal-joint spacecraft (case B), {t_sim} s simulated, {cores} cores; each code's accuracy against its "
           f"own run at h = {H_REF:g} s (targets: {TARGET_THETA:g} rad, {TARGET_TIP:g} m); the two converged runs "
@@ -131,11 +149,16 @@ def main(argv=None):
         ok = dth <= TARGET_THETA and dtip <= TARGET_TIP
         vs = f"{v / ex_best[2]:14.2f}" if ex_best else f"{'—':>14s}"
         print(f"{name:46s} {h:7.1e} {v:13.2f} {vs} {dth:12.2e} {dtip:13.2e}{'' if ok else '  (misses the targets)'}")
-    ti_best = best(f"tisolar, one batch of {args.n}")
     if ex_best and ti_best:
-        print(f"each at its fastest accurate setting: tisolar (h = {ti_best[1]:g} s) {ti_best[2]:.1f} vs "
+        print(f"each at its fastest accurate setting in the scan: tisolar (h = {ti_best[1]:g} s) {ti_best[2]:.1f} vs "
               f"{ex_best[0]} (h = {ex_best[1]:g} s) {ex_best[2]:.1f} instance-s per wall-s: "
               f"{ti_best[2] / ex_best[2]:.2f}×")
+    if paired:
+        ratios = [m / e for e, m in paired]
+        print(f"the two, alternated over {len(paired)} rounds (Exudyn / tisolar instance-s per wall-s): "
+              + ", ".join(f"{e:.1f} / {m:.1f}" for e, m in paired))
+        print(f"ratio per round {', '.join(f'{r:.2f}' for r in ratios)}; median {float(np.median(ratios)):.2f}× "
+              f"(range {min(ratios):.2f}–{max(ratios):.2f})")
 
 
 if __name__ == "__main__":
