@@ -12,7 +12,9 @@ running IJ-T-M batch:
   the shape coefficients as 4 × L) and *flat*, as the prototype is written (every value a lane
   vector, the element's forces summed in a small lane field);
 * **the structured re-solve** — ``bordered_tridiagonal_resolve`` with the stored factors and
-  pivots (the row exchanges per lane by ``ti.select`` instead of a branch);
+  pivots; the lane code reads the factors packed per instance, contiguous and lane-major
+  (``packed_factors``: 3.9 KB instead of entries spread over the 14 KB matrix), its 4 × 4 and
+  10 × 10 loops unrolled on constant offsets and every row exchange a ``ti.select``;
 * **the tangent and the factorisation** are not rewritten: with Jacobian reuse they run once
   per ~300 attempted steps here (the run's factorisations per step are printed), so their
   lanes would buy at most that share.
@@ -36,6 +38,24 @@ import os
 import numpy as np
 
 
+NODE_FACTOR_SIZE = 48
+"""Packed entries per panel node k ≥ 1 (D̃_k's LU, G_k, O_{k−1,k}, 16 each, row-major)."""
+
+
+def packed_factors(mat, ne, nq):
+    """The structured factors left in each (ns × ns) matrix, packed contiguous per instance:
+    node k ≥ 1 at 48 (k − 1), then the 10 × 10 root block (the lane re-solve's storage)."""
+    n = mat.shape[0]
+    out = np.zeros((n, NODE_FACTOR_SIZE * ne + 100))
+    for k in range(1, ne + 1):
+        r0, p0, b = 3 + 4 * k, 4 * k - 1, NODE_FACTOR_SIZE * (k - 1)
+        for off, (rows, cols) in enumerate(((r0, r0), (r0, p0), (p0, r0))):
+            out[:, b + 16 * off: b + 16 * off + 16] = mat[:, rows:rows + 4, cols:cols + 4].reshape(n, 16)
+    root = list(range(7)) + [nq, nq + 1, nq + 2]
+    out[:, NODE_FACTOR_SIZE * ne:] = mat[:, root][:, :, root].reshape(n, 100)
+    return out
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--n", type=int, default=1024, help="instances (≤ the engine capacity, a multiple of every L)")
@@ -56,7 +76,7 @@ def main(argv=None):
     from tisolar.sim.kernels.ancf import GAUSS_W, GAUSS_XI
     from tisolar.sim.kernels.layout import node_base
     from profile_step import seconds_per_launch     # benchmarks/, this script's folder
-    from tisolar.sim.kernels.linalg import ROOT_SIZE, bordered_tridiagonal_factor, bordered_tridiagonal_resolve, root_index
+    from tisolar.sim.kernels.linalg import ROOT_SIZE, bordered_tridiagonal_factor, bordered_tridiagonal_resolve
 
     lanes = [int(x) for x in args.lanes.split(",")]
     cap = int(os.environ.get("TISOLAR_CAPACITY", "1024"))
@@ -95,7 +115,7 @@ def main(argv=None):
     assemble_and_factor()
     q_np, acc_np = st.q.to_numpy()[:n, :nq], st.acc.to_numpy()[:n, :nq]
     load_np = ws.elem_load.to_numpy()[:n, :ne, :2].copy()
-    mat_np, piv_np = st.mat.to_numpy()[:n], st.pivots.to_numpy()[:n]
+    fac_np, piv_np = packed_factors(st.mat.to_numpy()[:n], ne, nq), st.pivots.to_numpy()[:n]
     par = model.par.to_numpy()
     par_np = np.stack([par[k][:n] for k in ("elem_length", "ea", "ei", "rho_a")], axis=1)
     b_np = np.random.default_rng(1).standard_normal((n, ns))
@@ -108,7 +128,7 @@ def main(argv=None):
         av = ti.Vector.field(L, ti.f64, shape=(n // L, nq))
         lv = ti.Vector.field(L, ti.f64, shape=(n // L, ne, 2))
         rv = ti.Vector.field(L, ti.f64, shape=(n // L, ns))
-        mv = ti.Vector.field(L, ti.f64, shape=(n // L, ns, ns))
+        fv = ti.Vector.field(L, ti.f64, shape=(n // L, fac_np.shape[1]))
         pv = ti.Vector.field(L, ti.i32, shape=(n // L, piv_np.shape[1]))
         kv = ti.Vector.field(L, ti.f64, shape=(n // L, 4))
         gx, gw = GAUSS_XI, GAUSS_W
@@ -246,70 +266,66 @@ def main(argv=None):
                     residual_rows(j, base, l, rho_a)
 
         @ti.func
-        def swap_lanes(b: ti.template(), j, r0, c: ti.template(), pc):
-            # row c with row pc (c ≤ pc < 4 of the block at r0), each lane its own pc
-            bc = b[j, r0 + c]
-            new_c = bc
-            for r in ti.static(range(4)):
-                if ti.static(r > c):
-                    br = b[j, r0 + r]
-                    hit = pc == r
-                    new_c = ti.select(hit, br, new_c)
-                    b[j, r0 + r] = ti.select(hit, bc, br)
-            b[j, r0 + c] = new_c
+        def exchange_lanes(x: ti.template(), c: ti.template(), p, n_rows: ti.template()):
+            # linalg._exchange on the rows of an n_rows × L matrix, each lane its own p
+            xc = x[c, :]
+            new_c = xc
+            for r in ti.static(range(c + 1, n_rows)):
+                xr = x[r, :]
+                hit = p == r
+                new_c = ti.select(hit, xr, new_c)
+                x[r, :] = ti.select(hit, xc, xr)
+            x[c, :] = new_c
 
         @ti.kernel
         def resolve_lanes():
+            # bordered_tridiagonal_resolve on the packed factors, each value a lane vector
             for j in range(n // L):
                 for kk in range(ne):
                     k = ne - kk
                     r0 = node_base(k)
                     p0 = r0 - 4
+                    base = NODE_FACTOR_SIZE * (k - 1)
+                    x = ti.Matrix.rows([rv[j, r0 + m] for m in ti.static(range(4))])
                     for c in ti.static(range(4)):
-                        swap_lanes(rv, j, r0, c, pv[j, 4 * (k - 1) + c])
+                        exchange_lanes(x, c, pv[j, 4 * (k - 1) + c], 4)
                         for r in ti.static(range(c + 1, 4)):
-                            rv[j, r0 + r] = rv[j, r0 + r] - (mv[j, r0 + r, r0 + c] * rv[j, r0 + c])
+                            x[r, :] = x[r, :] - (fv[j, base + 4 * r + c] * x[c, :])
                     for cc in ti.static(range(4)):
                         c = ti.static(3 - cc)
-                        sv = rv[j, r0 + c]
+                        sv = x[c, :]
                         for u in ti.static(range(c + 1, 4)):
-                            sv -= mv[j, r0 + c, r0 + u] * rv[j, r0 + u]
-                        rv[j, r0 + c] = sv / mv[j, r0 + c, r0 + c]
+                            sv -= fv[j, base + 4 * c + u] * x[u, :]
+                        x[c, :] = sv / fv[j, base + 5 * c]
                     for r in ti.static(range(4)):
                         sv = V(0.0)
                         for u in ti.static(range(4)):
-                            sv += mv[j, p0 + r, r0 + u] * rv[j, r0 + u]
-                        rv[j, p0 + r] = rv[j, p0 + r] - (sv)
-                for k in range(ROOT_SIZE):
-                    kr = root_index(k, nq)
-                    pk = pv[j, 4 * ne + k]
-                    # the root pivot row of each lane: a gather over the rows below k
-                    bk = rv[j, kr]
-                    new_k = bk
-                    for r in range(k + 1, ROOT_SIZE):
-                        rr = root_index(r, nq)
-                        br = rv[j, rr]
-                        hit = pk == r
-                        new_k = ti.select(hit, br, new_k)
-                        rv[j, rr] = ti.select(hit, bk, br)
-                    rv[j, kr] = new_k
-                    for r in range(k + 1, ROOT_SIZE):
-                        rr = root_index(r, nq)
-                        rv[j, rr] = rv[j, rr] - (mv[j, rr, kr] * rv[j, kr])
-                for kk in range(ROOT_SIZE):
-                    k = ROOT_SIZE - 1 - kk
-                    kr = root_index(k, nq)
-                    sv = rv[j, kr]
-                    for c in range(k + 1, ROOT_SIZE):
-                        sv -= mv[j, kr, root_index(c, nq)] * rv[j, root_index(c, nq)]
-                    rv[j, kr] = sv / mv[j, kr, kr]
+                            sv += fv[j, base + 32 + 4 * r + u] * x[u, :]
+                        rv[j, p0 + r] = rv[j, p0 + r] - sv
+                    for m in ti.static(range(4)):
+                        rv[j, r0 + m] = x[m, :]
+                root = NODE_FACTOR_SIZE * ne
+                y = ti.Matrix.rows([rv[j, ti.static(m if m < 7 else nq + m - 7)] for m in ti.static(range(ROOT_SIZE))])
+                for k in ti.static(range(ROOT_SIZE)):
+                    exchange_lanes(y, k, pv[j, 4 * ne + k], ROOT_SIZE)
+                    for r in ti.static(range(k + 1, ROOT_SIZE)):
+                        y[r, :] = y[r, :] - fv[j, root + ROOT_SIZE * r + k] * y[k, :]
+                for kk in ti.static(range(ROOT_SIZE)):
+                    k = ti.static(ROOT_SIZE - 1 - kk)
+                    sv = y[k, :]
+                    for c in ti.static(range(k + 1, ROOT_SIZE)):
+                        sv -= fv[j, root + ROOT_SIZE * k + c] * y[c, :]
+                    y[k, :] = sv / fv[j, root + (ROOT_SIZE + 1) * k]
+                for m in ti.static(range(ROOT_SIZE)):
+                    rv[j, ti.static(m if m < 7 else nq + m - 7)] = y[m, :]
                 for k in range(1, ne + 1):
                     r0 = node_base(k)
                     p0 = r0 - 4
+                    base = NODE_FACTOR_SIZE * (k - 1)
                     for r in ti.static(range(4)):
                         sv = rv[j, r0 + r]
                         for m in ti.static(range(4)):
-                            sv -= mv[j, r0 + r, p0 + m] * rv[j, p0 + m]
+                            sv -= fv[j, base + 16 + 4 * r + m] * rv[j, p0 + m]
                         rv[j, r0 + r] = sv
 
         def to_lanes(x):
@@ -323,7 +339,7 @@ def main(argv=None):
         qv.from_numpy(to_lanes(q_np[:, :nq]))
         av.from_numpy(to_lanes(acc_np[:, :nq]))
         lv.from_numpy(to_lanes(load_np[:, :ne, :2].copy()))
-        mv.from_numpy(to_lanes(mat_np))
+        fv.from_numpy(to_lanes(fac_np))
         pv.from_numpy(to_lanes(piv_np))
         kv.from_numpy(to_lanes(par_np))
         return dict(panel=panel_lanes, panel_flat=panel_lanes_flat, resolve=resolve_lanes,
