@@ -47,7 +47,7 @@ SOURCES = {
                           {"paper/claim_ratios.png": "claim_ratios.png"}),
     "wear": ("tisolar ensemble studies/wear_vs_clearance.toml --out {out}",
              {"studies/wear_map.png": "wear_map.png", "studies/wear_vs_x.png": "wear_vs_x.png"}),
-    "mc": ("tisolar ensemble studies/monte_carlo_clearance.toml --out {out}",
+    "mc": ("tisolar ensemble studies/monte_carlo_clearance.toml --n 256 --out {out}",
            {"studies/mc_convergence.png": "mc_convergence.png", "studies/mc_distributions.png": "mc_distributions.png"}),
     "sensitivity": ("tisolar ensemble studies/sensitivity_clearance.toml --out {out}",
                     {"studies/sobol_max_wear_depth.png": "sobol_max_wear_depth.png",
