@@ -172,7 +172,8 @@ class EnergyLedger(Part):
                                    - self.element_strain(self.state.q, i, e, e0, k0))
                 self.state.loads_prev[i, e, 0] = e1
                 self.state.loads_prev[i, e, 1] = k1
-            self.state.work[i, ti.static(_W["thermal_work"])] = self.state.work[i, ti.static(_W["thermal_work"])] + w_th
+            jt = ti.static(_W["thermal_work"])
+            self.state.work[i, jt] = self.state.work[i, jt] + w_th
 
     @ti.func
     def residual(self, i, energy):

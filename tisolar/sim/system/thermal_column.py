@@ -253,7 +253,7 @@ class ThermalColumns(Part):
                 thomas_solve_inplace(self.ws.tri_a, self.ws.tri_b, self.ws.tri_c, self.ws.tri_d, i, nt)
                 dmax = 0.0
                 for k in range(nt):
-                    self.ws.tri_x[i, k] = self.ws.tri_x[i, k] + (self.ws.tri_d[i, k])
+                    self.ws.tri_x[i, k] = self.ws.tri_x[i, k] + self.ws.tri_d[i, k]
                     dmax = ti.max(dmax, ti.abs(self.ws.tri_d[i, k]))
                 it += 1
                 if dmax < COLUMN_NEWTON_TOL:
