@@ -20,7 +20,7 @@ import taichi as ti
 
 __all__ = ["GAUSS_XI", "GAUSS_W", "hermite_d1", "hermite_d2", "hermite_values",
            "element_mass_pattern", "gauss_tables", "ancf_element", "ancf_element_tabulated",
-           "ancf_element_energy"]
+           "ancf_element_energy", "ancf_element_energy_tabulated"]
 
 _gx, _gw = np.polynomial.legendre.leggauss(5)
 GAUSS_XI = [float(0.5 * (x + 1.0)) for x in _gx]
@@ -64,16 +64,6 @@ def centreline(e: ti.template(), n1, n2):
         rp += n1[k] * ti.Vector([e[2 * k], e[2 * k + 1]])
         rpp += n2[k] * ti.Vector([e[2 * k], e[2 * k + 1]])
     return rp, rpp
-
-
-@ti.func
-def centreline_derivatives(e: ti.template(), xi: ti.f64, l: ti.f64):
-    """At ξ: the shape coefficients' first and second derivatives n′, n″ and the centreline's
-    r′ [-] and r″ [1/m] (:func:`centreline`)."""
-    n1 = hermite_d1(xi, l)
-    n2 = hermite_d2(xi, l)
-    rp, rpp = centreline(e, n1, n2)
-    return n1, n2, rp, rpp
 
 
 @ti.func
@@ -200,15 +190,22 @@ def ancf_element_tabulated(e: ti.template(), gw: ti.template(), d1: ti.template(
 @ti.func
 def ancf_element_energy(e: ti.template(), l: ti.f64, ea: ti.f64, ei: ti.f64,
                         eps_t: ti.f64, kappa_t: ti.f64) -> ti.f64:
-    """Strain energy only (cheap; used by energy monitors) [J]."""
+    """Strain energy only (cheap; used by energy monitors) [J]; arguments as :func:`ancf_element`."""
+    w, d1, d2 = gauss_tables(l)
+    return ancf_element_energy_tabulated(e, w, d1, d2, ea, ei, eps_t, kappa_t)
+
+
+@ti.func
+def ancf_element_energy_tabulated(e: ti.template(), gw: ti.template(), d1: ti.template(), d2: ti.template(),
+                                  ea: ti.f64, ei: ti.f64, eps_t: ti.f64, kappa_t: ti.f64) -> ti.f64:
+    """:func:`ancf_element_energy` on the tables of :func:`gauss_tables`: the energy monitors
+    evaluate a panel's elements on one table, as the assembly does."""
     energy = 0.0
-    gx = ti.Vector(GAUSS_XI)
-    gw = ti.Vector(GAUSS_W)
     for g in range(5):   # a runtime loop: unrolling it would multiply compile time by 5
-        xi = gx[g]
-        w = gw[g] * l
-        _n1, _n2, rp, rpp = centreline_derivatives(e, xi, l)
+        n1 = ti.Vector([d1[g, 0], d1[g, 1], d1[g, 2], d1[g, 3]])
+        n2 = ti.Vector([d2[g, 0], d2[g, 1], d2[g, 2], d2[g, 3]])
+        rp, rpp = centreline(e, n1, n2)
         a = rp.dot(rp)
         kappa = (rp[0] * rpp[1] - rp[1] * rpp[0]) * (1.0 / (a * ti.sqrt(a)))
-        energy += w * (0.5 * ea * (0.5 * (a - 1.0) - eps_t) ** 2 + 0.5 * ei * (kappa - kappa_t) ** 2)
+        energy += gw[g] * (0.5 * ea * (0.5 * (a - 1.0) - eps_t) ** 2 + 0.5 * ei * (kappa - kappa_t) ** 2)
     return energy

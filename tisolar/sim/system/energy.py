@@ -18,7 +18,7 @@ import taichi as ti
 
 from ..dims import WORK_NAMES
 from ..enums import JointKind
-from ..kernels.ancf import GAUSS_W, GAUSS_XI, ancf_element_energy, hermite_values
+from ..kernels.ancf import GAUSS_W, GAUSS_XI, ancf_element_energy_tabulated, gauss_tables, hermite_values
 from ..kernels.layout import node_base
 from ..kernels.mechanisms import bistop_elastic
 from ..kernels.worn import NO_START
@@ -73,22 +73,25 @@ class EnergyLedger(Part):
         return kin, px, py, lz
 
     @ti.func
-    def element_strain(self, qf: ti.template(), i, e, eps_t, kap_t):
+    def element_strain(self, qf: ti.template(), i, e, gw: ti.template(), d1: ti.template(), d2: ti.template(),
+                       eps_t, kap_t):
         """Strain energy of element e of the configuration ``qf[i]`` under the free thermal
-        strain ε_T and curvature κ_T [J]."""
+        strain ε_T and curvature κ_T [J]; gw, d1, d2: the panel's :func:`gauss_tables`."""
         p = self.model.par[i]
         base = node_base(e)
         ev = ti.Vector.zero(ti.f64, 8)
         for a in ti.static(range(8)):
             ev[a] = qf[i, base + a]
-        return ancf_element_energy(ev, p.elem_length, p.ea, p.ei, eps_t, kap_t)
+        return ancf_element_energy_tabulated(ev, gw, d1, d2, p.ea, p.ei, eps_t, kap_t)
 
     @ti.func
     def strain_energy(self, i):
         """Strain energy of the panel under the thermal loads in Workspace.elem_load [J]."""
         u = 0.0
+        gw, d1, d2 = gauss_tables(self.model.par[i].elem_length)    # once per panel: equal elements
         for e in range(self.n_elem):
-            u += self.element_strain(self.state.q, i, e, self.ws.elem_load[i, e, 0], self.ws.elem_load[i, e, 1])
+            u += self.element_strain(self.state.q, i, e, gw, d1, d2, self.ws.elem_load[i, e, 0],
+                                     self.ws.elem_load[i, e, 1])
         return u
 
     @ti.func
@@ -160,16 +163,17 @@ class EnergyLedger(Part):
                 self.state.work[i, j] = self.state.work[i, j] + (0.5 * (self.state.power_prev[i, j] + pw[k]) * h)
                 self.state.power_prev[i, j] = pw[k]
             w_th = 0.0
+            gw, d1, d2 = gauss_tables(self.model.par[i].elem_length)
             for e in range(self.n_elem):
                 e0 = self.state.loads_prev[i, e, 0]
                 k0 = self.state.loads_prev[i, e, 1]
                 e1 = self.ws.elem_load[i, e, 0]
                 k1 = self.ws.elem_load[i, e, 1]
                 if e0 != e1 or k0 != k1:
-                    w_th += 0.5 * (self.element_strain(self.ws.q0, i, e, e1, k1)
-                                   - self.element_strain(self.ws.q0, i, e, e0, k0)
-                                   + self.element_strain(self.state.q, i, e, e1, k1)
-                                   - self.element_strain(self.state.q, i, e, e0, k0))
+                    w_th += 0.5 * (self.element_strain(self.ws.q0, i, e, gw, d1, d2, e1, k1)
+                                   - self.element_strain(self.ws.q0, i, e, gw, d1, d2, e0, k0)
+                                   + self.element_strain(self.state.q, i, e, gw, d1, d2, e1, k1)
+                                   - self.element_strain(self.state.q, i, e, gw, d1, d2, e0, k0))
                 self.state.loads_prev[i, e, 0] = e1
                 self.state.loads_prev[i, e, 1] = k1
             jt = ti.static(_W["thermal_work"])
