@@ -20,7 +20,9 @@ running IJ-T-M batch:
   lanes would buy at most that share.
 
 Each part runs as (a) today's code — the engine's own function, one instance per loop
-iteration; (b) the lane code at L = 1 (the same source with one-lane vectors: what the
+iteration (since 2026-12-18 the engine's panel residual holds the panel's 8 elements as the
+lanes of vectors, ``Assembly.panel_residual``; its element-by-element loop, the residual path
+before, is timed beside it and the two compared bit for bit); (b) the lane code at L = 1 (the same source with one-lane vectors: what the
 restructuring alone buys — the lane code unrolls the Gauss points and the element blocks,
 which the engine does not, for its compile time); (c) the lane code at L = 4 and 8. The
 variants alternate over --rounds rounds and each figure is the median; every lane result is
@@ -101,7 +103,17 @@ def main(argv=None):
 
     @ti.kernel
     def panel_today():
-        # the residual path of a reused-matrix iteration: Assembly.panel with with_matrix = 0
+        # the residual path of a reused-matrix iteration: Assembly.panel_residual, the
+        # panel's elements as the lanes of vectors
+        for i in range(n):
+            for r in range(ns):
+                ws.rhs[i, r] = 0.0
+            ig.assembly.panel_residual(i, s, 1.0)
+
+    @ti.kernel
+    def panel_element_loop():
+        # the same rows element by element (Assembly.panel with with_matrix = 0, the engine's
+        # residual path before 2026-12-18)
         for i in range(n):
             for r in range(ns):
                 ws.rhs[i, r] = 0.0
@@ -348,16 +360,20 @@ def main(argv=None):
     def timed(fn, before=None):
         return seconds_per_launch(fn, repeat=args.repeat, before=before) / n * 1e9     # ns per instance
 
+    same = {}
     set_rhs = lambda: ws.rhs.from_numpy(np.pad(b_np, ((0, ws.rhs.shape[0] - n), (0, ws.rhs.shape[1] - ns))))  # noqa: E731
+    panel_element_loop()
+    ref_loop = ws.rhs.to_numpy()[:n]
     panel_today()
     ref_panel = ws.rhs.to_numpy()[:n]
+    same[("element loop", "today")] = float(np.max(np.abs(ref_loop - ref_panel)))
     set_rhs()
     resolve_today()
     ref_solve = ws.rhs.to_numpy()[:n]
     variants = {("panel residual", "today"): (panel_today, None),
+                ("element loop", "today"): (panel_element_loop, None),
                 ("panel residual, flat", "today"): (panel_today, None),
                 ("structured re-solve", "today"): (resolve_today, set_rhs)}
-    same = {}
     for L in [1] + lanes:
         k = lane_kernels(L)
         k["panel"]()
@@ -386,6 +402,10 @@ def main(argv=None):
         today = rows[(part, "today")]
         cells = [f"{rows[(part, L)]:8.1f} ({today / rows[(part, L)]:4.2f}×, {same[(part, L)]:.0e})" for L in [1] + lanes]
         print(f"{part:22s} {today:9.1f} " + " ".join(f"{c:>18s}" for c in cells))
+    loop = rows[("element loop", "today")]
+    print(f"the engine's panel residual, its elements as lanes (today) against its element loop: "
+          f"{loop:.1f} → {rows[('panel residual', 'today')]:.1f} ns "
+          f"({loop / rows[('panel residual', 'today')]:.2f}×, {same[('element loop', 'today')]:.0e})")
     print(f"factorisations per attempted step in the run that made the state: {factorisations / max(attempted, 1):.4f}")
     return rows, same
 

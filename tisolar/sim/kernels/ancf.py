@@ -209,3 +209,46 @@ def ancf_element_energy_tabulated(e: ti.template(), gw: ti.template(), d1: ti.te
         kappa = (rp[0] * rpp[1] - rp[1] * rpp[0]) * (1.0 / (a * ti.sqrt(a)))
         energy += gw[g] * (0.5 * ea * (0.5 * (a - 1.0) - eps_t) ** 2 + 0.5 * ei * (kappa - kappa_t) ** 2)
     return energy
+
+
+@ti.func
+def ancf_forces_lanes(x: ti.template(), gw: ti.template(), d1: ti.template(), d2: ti.template(),
+                      ea: ti.f64, ei: ti.f64, eps_t: ti.template(), kappa_t: ti.template()):
+    """The elastic forces ∂U/∂e [N] of L elements of equal length at once, element c in lane c:
+    ``x`` the 8 coordinates as 8 rows of L lanes (a ti.Matrix 8 × L), ``eps_t``, ``kappa_t``
+    the elements' free thermal strain and curvature (ti.Vectors of L), the tables of
+    :func:`gauss_tables`. Returns the 8 × L forces, each lane the force of
+    :func:`ancf_element_tabulated` bit for bit: the same operations in the same order on
+    every lane, which LLVM emits as vector instructions (the elements of a panel are the
+    lanes; docs/performance.md)."""
+    L = ti.static(x.m)
+    f = ti.Matrix.zero(ti.f64, 8, L)
+    for g in range(5):   # a runtime loop, as in ancf_element_tabulated
+        w = gw[g]
+        rp0 = ti.Vector.zero(ti.f64, L)
+        rp1 = ti.Vector.zero(ti.f64, L)
+        rpp0 = ti.Vector.zero(ti.f64, L)
+        rpp1 = ti.Vector.zero(ti.f64, L)
+        for k in ti.static(range(4)):
+            rp0 += d1[g, k] * x[2 * k, :]
+            rp1 += d1[g, k] * x[2 * k + 1, :]
+            rpp0 += d2[g, k] * x[2 * k, :]
+            rpp1 += d2[g, k] * x[2 * k + 1, :]
+        a = rp0 * rp0 + rp1 * rp1
+        eps = 0.5 * (a - 1.0)
+        g_cross = rp0 * rpp1 - rp1 * rpp0
+        a32 = 1.0 / (a * ti.sqrt(a))
+        kappa = g_cross * a32
+        c2 = -1.5 * g_cross * a32 / a
+        s_ax = ea * (eps - eps_t)
+        s_b = ei * (kappa - kappa_t)
+        for k in ti.static(range(4)):
+            n1 = d1[g, k]
+            n2 = d2[g, k]
+            da0 = 2.0 * n1 * rp0
+            da1 = 2.0 * n1 * rp1
+            dk0 = a32 * (n1 * rpp1 - n2 * rp1) + c2 * da0
+            dk1 = a32 * (-n1 * rpp0 + n2 * rp0) + c2 * da1
+            f[2 * k, :] += w * (s_ax * 0.5 * da0 + s_b * dk0)
+            f[2 * k + 1, :] += w * (s_ax * 0.5 * da1 + s_b * dk1)
+    return f

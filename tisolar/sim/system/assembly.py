@@ -5,7 +5,7 @@ residual's sign, constraint right-hand sides, clamp."""
 import taichi as ti
 
 from ..enums import LinearSolver
-from ..kernels.ancf import ancf_element_tabulated, gauss_tables
+from ..kernels.ancf import ancf_element_tabulated, ancf_forces_lanes, gauss_tables
 from ..kernels.layout import node_base
 from ..kernels.linalg import ROOT_SIZE, root_index
 from .part import Part
@@ -57,6 +57,40 @@ class Assembly(Part):
             if with_matrix == 1:
                 self.state.mat[i, j, j] = self.state.mat[i, j, j] + cm * mj
             self.ws.rhs[i, j] = self.ws.rhs[i, j] + (s * mj * self.state.acc[i, j])
+
+    @ti.func
+    def panel_residual(self, i, s, load_factor):
+        """:meth:`panel` without the matrix (a reused-matrix Newton iteration) with the
+        elements as the lanes of vectors: their forces (kernels/ancf.py, ancf_forces_lanes)
+        and consistent mass times q̈ for all elements at once, then added to the rows element
+        by element in :meth:`panel`'s order, so the right-hand side is the same bit for bit."""
+        p = self.model.par[i]
+        l = p.elem_length
+        ne = ti.static(self.n_elem)
+        gw, d1, d2 = gauss_tables(l)
+        xs = ti.Matrix([[self.state.q[i, node_base(c) + a] for c in range(ne)] for a in range(8)])
+        ac = ti.Matrix([[self.state.acc[i, node_base(c) + a] for c in range(ne)] for a in range(8)])
+        et = ti.Vector([load_factor * self.ws.elem_load[i, c, 0] for c in range(ne)])
+        kt = ti.Vector([load_factor * self.ws.elem_load[i, c, 1] for c in range(ne)])
+        f = ancf_forces_lanes(xs, gw, d1, d2, p.ea, p.ei, et, kt)
+        rl = p.rho_a * l
+        r = ti.Matrix.zero(ti.f64, 8, ne)
+        for a in ti.static(range(8)):
+            k, d = ti.static(a // 2, a % 2)
+            r_a = s * f[a, :]
+            for m in ti.static(range(4)):
+                # panel's ρA l P[k, m] · scale_k · scale_m, scale = (1, l, 1, l): × 1.0 is exact
+                mkm = rl * self.model.mass_pattern[k, m]
+                if ti.static(k % 2 == 1):
+                    mkm = mkm * l
+                if ti.static(m % 2 == 1):
+                    mkm = mkm * l
+                r_a += s * mkm * ac[2 * m + d, :]
+            r[a, :] = r_a
+        for c in ti.static(range(ne)):
+            base = node_base(c)
+            for a in ti.static(range(8)):
+                self.ws.rhs[i, base + a] = self.ws.rhs[i, base + a] + r[a, c]
 
     @ti.func
     def panel(self, i, cm, ck, s, load_factor, with_matrix):
@@ -134,7 +168,10 @@ class Assembly(Part):
             self.zero_matrix(i, p.integrator_linear_solver == LinearSolver.DENSE)
             self.state.jac_h[i] = 0.0     # mat[i] no longer holds a factorisation
         self.body_inertia(i, cm, s, with_matrix)
-        self.panel(i, cm, ck, s, load_factor, with_matrix)
+        if with_matrix == 1:
+            self.panel(i, cm, ck, s, load_factor, with_matrix)
+        else:
+            self.panel_residual(i, s, load_factor)
         self.hinge.assemble(i, cc, ck, s, with_matrix)
         self.controller.assemble(i, t, cc, ck, s, with_matrix)
         self.tip_load(i, s, load_factor)
