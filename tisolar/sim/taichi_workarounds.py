@@ -13,6 +13,7 @@ floating-point result (the golden tables hold bit for bit with and without them)
 | one kernel loads every parameter member, unrolled in groups of 16 | `model.Model._load_par` | `StructField.from_numpy` launches a template kernel per member (87), each through the front end on every start; Taichi warns on a static loop over 32 | 1.7.4 | `benchmarks/compile_time.py` (warm rows) |
 | runtime (not `ti.static`) loops over Gauss points and the 8 × 8 element blocks | `kernels/ancf.py`, `system/assembly.py` | unrolling multiplies the compile time of every kernel that assembles (×5 for the Gauss loop, > ×2 for the blocks) | 1.7.4 | `benchmarks/compile_time.py` |
 | taichi-forge's compile tier set to `balanced` (`fork_options`) | `backend.init` | forge's default tier `fast` compiles the CPU code at LLVM O0 and leaves out the advanced IR passes unless asked: slower steps than Taichi 1.7.4's and, in forge's own words, possibly other rounding; `balanced` keeps LLVM's configured level, as 1.7.4 does | taichi-forge 0.7.0 | `benchmarks/taichi_forks.py` |
+| taichi-forge's soft warning on statically expanded statements raised from 1024 to 4096 per kernel (`fork_options`) | `backend.init` | the stepping kernel expands ≈ 1100 (the panel's element lanes, the parameter loads); the warning changes nothing compiled | taichi-forge 0.7.0 | `benchmarks/start_phases.py` (the front end's time) |
 | field updates written `x = x + v`, not `x += v`, in every engine kernel (guarded by `tests/unit/test_field_updates.py`) | `kernels/`, `system/`, `integrator.py`, `statics.py` | on a field `+=` compiles to an atomic add (a compare-and-swap loop for f64), although each instance's thread owns its rows: the re-solve ≈ 1.5× and the dense LU 3.3× slower, the whole ideal-joint step 1.6–1.7× (the integrator's Newton update), and LLVM does not vectorise lanes across it | measured on taichi-forge 0.7.0; 1.7.4 emits the same atomic (3.6× in the design notes' prototype) | `benchmarks/lanes.py`, `benchmarks/profile_step.py`, `benchmarks/vs_exudyn.py` |
 | outputs written straight into ndarrays of the active rows | `system/recorder.py` (`_record_segment`, `_record`, `_invariants`) | copying a capacity-sized field at every output time cost ~0.5 ms, more than a step of a small batch | 1.7.4 | `benchmarks/throughput.py` |
 """
@@ -69,7 +70,9 @@ def _cached_function_sources() -> None:
 def fork_options(ti) -> dict:
     """``ti.init`` options a Taichi fork needs to compile as the pinned Taichi does (the table)."""
     if ti.__name__ == "taichi_forge":
-        return {"compile_tier": "balanced"}
+        # the warning counts statically expanded statements per kernel; the stepping kernel's
+        # (the panel's element lanes among them, docs/performance.md) are measured, not slips
+        return {"compile_tier": "balanced", "unrolling_kernel_warning_limit": 4096}
     return {}
 
 
