@@ -243,3 +243,38 @@ def test_the_kernels_are_made_for_the_threads_the_workers_run_on(monkeypatch):
     monkeypatch.setenv("TISOLAR_CPU_THREADS", "5")
     DaskExecutor(arch="cpu", client=Client(), progress=False).ship_kernels(plan, [0])
     assert made == [3, 5] and len(Client.plugins) == 2
+
+
+def test_the_driver_and_its_workers_pick_the_compile_mode_by_the_study_s_work(monkeypatch):
+    """`auto` compiles optimized from backend.AUTO_OPTIMIZED_WORK instance-seconds: a study of
+    many shards below it each must count whole, on the driver that ships the kernels and on
+    every worker that starts Taichi for a shard (a worker by its first shard would compile the
+    mode the driver did not ship)."""
+    from tisolar.sim import backend, kernel_cache
+    from tisolar.study import scaleout
+    from tisolar.study.shards import plan_study
+    monkeypatch.delenv("TISOLAR_COMPILE", raising=False)
+    modes, asked = [], []
+    monkeypatch.setattr(kernel_cache, "prime", lambda folder, samples, mode, threads, arch="cpu": modes.append(mode))
+    monkeypatch.setattr(kernel_cache, "pack", lambda folder: b"bundle")
+    monkeypatch.setattr(backend, "init", lambda arch, **kw: asked.append(kw["work"]))
+    monkeypatch.setattr(scaleout, "run_shard", lambda study, params, k, first, arch, **kw: len(params))
+
+    class Client:
+        def run(self, fn):
+            return {"tcp://a": 1}
+
+        def register_plugin(self, plugin, name):
+            pass
+
+    t_end = 1.2 * backend.AUTO_OPTIMIZED_WORK / 4      # 4 instances, 2 per shard: a shard 0.6 of the rule, all 1.2
+    plan = plan_study(_study(2, 2, chunk=2, t_end=t_end, name="modes"))
+    assert backend.compile_mode(None, work=plan.work([0])) == "fast"
+    ex = scaleout.DaskExecutor(arch="cpu", client=Client(), cpu_threads=1, progress=False)
+    assert ex.ship_kernels(plan, [0, 1])["key"] == kernel_cache.bundle_key("cpu", "optimized")
+    assert modes == ["optimized"]
+    assert ex.ship_kernels(plan, [1])["key"] == kernel_cache.bundle_key("cpu", "fast")   # resumed: what is left
+    work = plan.work([0, 1])
+    assert scaleout.dask_shard_task(plan.study, plan.shard_params(0), 0, 0, "cpu", 1, work) == 2
+    assert scaleout.dask_shard_task(plan.study, plan.shard_params(1), 1, 2, "cpu", 1) == 2
+    assert asked == [work, 2 * t_end]

@@ -43,7 +43,7 @@ class LocalExecutor:
             # shard: four shards of 128 × 120 s are 61 440 instance-seconds, which `auto`
             # compiles optimized, though one such shard alone would compile fast
             from ..sim import backend
-            backend.init(self.arch, work=sum(plan.shard_count(k) for k in pending) * plan.study.t_end)
+            backend.init(self.arch, work=plan.work(pending))
         for k in pending:
             yield run_shard(plan.study, plan.shard_params(k), k, plan.starts[k], self.arch, self.progress)
 

@@ -49,11 +49,15 @@ def require_distributed():
     return distributed
 
 
-def dask_shard_task(study, params, index: int, first: int, arch: str, cpu_threads: int | None) -> Shard:
-    """What a Dask worker runs for one shard (a module-level function, so it pickles by name)."""
+def dask_shard_task(study, params, index: int, first: int, arch: str, cpu_threads: int | None,
+                    work: float | None = None) -> Shard:
+    """What a Dask worker runs for one shard (a module-level function, so it pickles by name).
+    ``work``: the instance-seconds of the study's pending shards, by which a worker that starts
+    Taichi here picks its compile mode, as the driver did for the shipped kernels (this
+    shard's own by default)."""
     from ..sim import backend
     with _PROCESS_LOCK:
-        backend.init(arch, cpu_threads=cpu_threads, work=len(params) * study.t_end)
+        backend.init(arch, cpu_threads=cpu_threads, work=len(params) * study.t_end if work is None else work)
         return run_shard(study, params, index, first, arch, progress=False,
                          worker=f"{socket.gethostname()}:{os.getpid()}")
 
@@ -187,8 +191,8 @@ class DaskExecutor:
             self._say(f"[{name}] arch {self.arch!r}: each worker compiles its own kernels "
                       "(a GPU's kernels are not made on the driver)")
             return {"shipped": False}
-        # a worker's first shard decides its compile mode (backend.compile_mode), a full one here
-        mode = backend.compile_mode(None, work=plan.shard_count(pending[0]) * plan.study.t_end)
+        # the workers pick their compile mode by the study's pending work (dask_shard_task)
+        mode = backend.compile_mode(None, work=plan.work(pending))
         samples = {}
         for k in pending:
             p = plan.study.instances(plan.starts[k], 1)[0]
@@ -222,8 +226,9 @@ class DaskExecutor:
         # the parameter table is not needed on the workers (they get their instances)
         light = dataclasses.replace(plan.study, params=plan.study.params.iloc[:0], source="")
         token = uuid.uuid4().hex[:8]
+        work = plan.work(pending)
         self.futures = [self.client.submit(dask_shard_task, light, plan.shard_params(k), k, plan.starts[k],
-                                           self.arch, self.threads,
+                                           self.arch, self.threads, work,
                                            key=f"tisolar-{plan.fingerprint}-{token}-shard{k:05d}",
                                            pure=False, retries=self.retries) for k in pending]
         if self.progress:

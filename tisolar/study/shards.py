@@ -70,6 +70,11 @@ class StudyPlan:
     def shard_count(self, k: int) -> int:
         return min(self.study.chunk_size, self.instance_count - self.starts[k])
 
+    def work(self, pending: list[int]) -> float:
+        """Instance-seconds the shards ``pending`` will step: what a process that runs them
+        decides its compile mode by (``backend.compile_mode``), not its first shard alone."""
+        return sum(self.shard_count(k) for k in pending) * self.study.t_end
+
     def _read_checkpoint(self, k: int, paths: dict[str, Path], record: dict):
         """The checkpoint's tables, or why they cannot be used: (tables, None) or (None, why)."""
         want = list(range(self.starts[k], self.starts[k] + self.shard_count(k)))
