@@ -59,6 +59,13 @@ class Assembly(Part):
             self.ws.rhs[i, j] = self.ws.rhs[i, j] + (s * mj * self.state.acc[i, j])
 
     @ti.func
+    def element_mass(self, rl, l, k, m):
+        """An element's consistent mass between shape coefficients k and m of one direction,
+        ρA l P[k, m] · scale_k · scale_m with scale = (1, l, 1, l) (the slope coefficients carry
+        l; kernels/ancf.element_mass_pattern) [kg, kg·m, kg·m²]; rl = ρA l [kg]."""
+        return rl * self.model.mass_pattern[k, m] * (1.0 if k % 2 == 0 else l) * (1.0 if m % 2 == 0 else l)
+
+    @ti.func
     def panel_residual(self, i, s, load_factor):
         """:meth:`panel` without the matrix (a reused-matrix Newton iteration) with the
         elements as the lanes of vectors: their forces (kernels/ancf.py, ancf_forces_lanes)
@@ -79,13 +86,7 @@ class Assembly(Part):
             k, d = ti.static(a // 2, a % 2)
             r_a = s * f[a, :]
             for m in ti.static(range(4)):
-                # panel's ρA l P[k, m] · scale_k · scale_m, scale = (1, l, 1, l): × 1.0 is exact
-                mkm = rl * self.model.mass_pattern[k, m]
-                if ti.static(k % 2 == 1):
-                    mkm = mkm * l
-                if ti.static(m % 2 == 1):
-                    mkm = mkm * l
-                r_a += s * mkm * ac[2 * m + d, :]
+                r_a += s * self.element_mass(rl, l, k, m) * ac[2 * m + d, :]
             r[a, :] = r_a
         for c in ti.static(range(ne)):
             base = node_base(c)
@@ -97,7 +98,9 @@ class Assembly(Part):
         """Consistent mass and elastic + thermal forces of the ANCF elements, element by
         element in a fixed order (the thermal loads are Workspace.elem_load). The sums into
         the fields are written x = x + v: ``x += v`` on a field is an atomic add, which costs
-        and keeps LLVM from vectorising (benchmarks/lanes.py)."""
+        and keeps LLVM from vectorising (benchmarks/lanes.py). The engine calls it with the
+        matrix; without it (``with_matrix = 0``) it is the reference that
+        :meth:`panel_residual`, the engine's residual path, is tested against."""
         p = self.model.par[i]
         l = p.elem_length
         gw, d1, d2 = gauss_tables(l)      # once per panel: the elements are of equal length
@@ -117,13 +120,11 @@ class Assembly(Part):
             for a in range(8):
                 k = a // 2
                 d = a % 2
-                sk = 1.0 if k % 2 == 0 else l
                 r_a = s * fel[a]
                 for b in range(8):
                     mkm = 0.0
                     if b % 2 == d:
-                        m = b // 2
-                        mkm = rl * self.model.mass_pattern[k, m] * sk * (1.0 if m % 2 == 0 else l)
+                        mkm = self.element_mass(rl, l, k, b // 2)
                         r_a += s * mkm * acc[b]
                     if with_matrix == 1:
                         m_ab = self.state.mat[i, base + a, base + b]
