@@ -36,8 +36,7 @@ def main(argv=None):
     if a.model == "ideal":
         sys.path.insert(0, str(Path(__file__).parents[1] / "studies" / "validation"))
         import exudyn_peer as peer
-        ps = [peer.case_params("B", a.t_end).replace({"thermal.sunrise_time": 0.2 + 0.8 * (k % 8) / 7,
-                                                      "integrator.dt": 8e-3}) for k in range(n)]
+        ps = [p.replace({"integrator.dt": 8e-3}) for p in peer.case_b_batch(n, a.t_end)]
     else:
         ps = [preset("CJ-T-M", {"joint.clearance": 1e-4 + 3e-4 * k / max(n - 1, 1),
                                 "thermal.sunrise_time": 2.0 * (k % 8) / 8}) for k in range(n)]

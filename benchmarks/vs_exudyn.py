@@ -99,9 +99,8 @@ def main(argv=None):
     from tisolar.validation.peer_common import SOLVERS
     t_sim, cores = args.t_sim, os.cpu_count() or 1
     steps = [float(x) for x in args.steps.split(",")]
-    sunrise = [0.2 + 0.8 * k / max(args.exudyn_n - 1, 1) for k in range(args.exudyn_n)]
-    params = [peer.case_params("B", t_sim).replace({"thermal.sunrise_time": sunrise[k % len(sunrise)]})
-              for k in range(args.n)]
+    sunrise = peer.sunrise_times(args.exudyn_n)
+    params = peer.case_b_batch(args.n, t_sim, args.exudyn_n)
     simulate(params[:1], t_end=0.01)                                        # compile / load
     mine_ref = simulate(params[0].replace({"integrator.dt": H_REF, "integrator.newton_stop": "correction"}),
                         t_end=t_sim, output_dt=0.01).instance(0)

@@ -48,6 +48,18 @@ def case_params(case: str, t_end: float) -> InstanceParams:
     return InstanceParams().replace({"joint.kind": "ideal", **thermal})
 
 
+def sunrise_times(count: int) -> list[float]:
+    """The benchmarks' ``count`` sunrise times [s], 0.2 … 1.0 s evenly (case B's batch)."""
+    return [0.2 + 0.8 * k / max(count - 1, 1) for k in range(count)]
+
+
+def case_b_batch(n: int, t_end: float, spread: int = 8) -> list[InstanceParams]:
+    """``n`` instances of case B, the sunrise cycling through :func:`sunrise_times` (spread) —
+    the ideal-joint batch of benchmarks/vs_exudyn.py and benchmarks/step_cost.py."""
+    sunrise = sunrise_times(spread)
+    return [case_params("B", t_end).replace({"thermal.sunrise_time": sunrise[k % spread]}) for k in range(n)]
+
+
 BUILDS = ("symbolic", "fast", "loads")
 """How the hinge's spring and latch and the thermal curvature enter Exudyn:
 
