@@ -16,7 +16,9 @@ Newton, absolute tolerance 1e-6, and each of the linear-solver settings of
 ``tisolar.validation.peer_common.SOLVERS`` (dense at a relative tolerance of 1e-10, Exudyn's
 defaults, Eigen's sparse LU at 1e-8); serially and on a pool of as many processes as cores.
 tisolar runs each of its Newton stopping tests (``integrator.newton_stop``: the last
-correction, the default, and the contraction estimate). The first build (spring and latch as
+correction, the default, and the contraction estimate) at each of the two relative Newton
+tolerances Exudyn is measured at (``integrator.newton_tol``: 1e-10, the default, and 1e-8),
+so that both codes choose among the same tolerances. The first build (spring and latch as
 three LoadCoordinate user functions with a numerical load Jacobian) is kept as a row.
 
 Each code runs at several steps; the accuracy of each run is its max |Δθ| and max |Δtip y|
@@ -51,8 +53,10 @@ TARGET_THETA, TARGET_TIP = 1e-5, 1e-4
 H_REF = 2.5e-4
 """The step of each code's step-converged run of itself [s]."""
 NEWTON_STOPS = ("correction", "contraction")
-"""tisolar's settings, measured like Exudyn's solver settings: ``integrator.newton_stop`` (its
-reference run at H_REF stops on the correction, the tighter)."""
+NEWTON_TOLS = (1e-10, 1e-8)
+"""tisolar's settings, measured like Exudyn's solver settings: ``integrator.newton_stop`` ×
+``integrator.newton_tol`` (Exudyn's two relative tolerances in ``SOLVERS``; tisolar's reference
+run at H_REF stops on the correction at 1e-10, the tightest)."""
 
 
 EXUDYN_BUILDS = ("symbolic", "fast")
@@ -114,7 +118,7 @@ def main(argv=None):
         return (float(np.max(np.abs(np.interp(rt, t, th) - rth))), float(np.max(np.abs(np.interp(rt, t, tip) - rtip))))
 
     rows = []      # (runner, h, instance-s per wall-s, dθ, dtip)
-    setting = {}   # runner → Exudyn's (build, linear solver) or tisolar's Newton stop
+    setting = {}   # runner → Exudyn's (build, linear solver) or tisolar's (Newton stop, tolerance)
     pool_label = f"Exudyn pool of {cores}"
     with mp.get_context("spawn").Pool(cores, initializer=_exudyn_fast_module) as pool:
         pool.starmap(_exudyn_one, [(sunrise[0], 0.05, 1e-3, "fast")] * cores)   # import Exudyn in the workers
@@ -133,17 +137,19 @@ def main(argv=None):
         rows.insert(0, ("Exudyn serial, symbolic, dense", steps[0], 2 * t_sim / (time.perf_counter() - t0),
                         *error(serial[0][0], serial[0][2], serial[0][1], "Exudyn")))
 
-        def tisolar_run(h, stop):
-            ps = [p.replace({"integrator.dt": h, "integrator.newton_stop": stop}) for p in params]
+        def tisolar_run(h, stop, tol):
+            ps = [p.replace({"integrator.dt": h, "integrator.newton_stop": stop, "integrator.newton_tol": tol})
+                  for p in params]
             res = simulate(ps, t_end=t_sim, output_dt=0.01)
             return args.n * t_sim / res.wall_time, res.instance(0)
 
         for h in steps:
             for stop in NEWTON_STOPS:
-                rate, mine = tisolar_run(h, stop)
-                name = f"tisolar, one batch of {args.n}, Newton stop: {stop}"
-                setting[name] = stop
-                rows.append((name, h, rate, *error(mine["t"], mine["body_theta"], mine["tip_y"], "tisolar")))
+                for tol in NEWTON_TOLS:
+                    rate, mine = tisolar_run(h, stop, tol)
+                    name = f"tisolar, one batch of {args.n}, Newton stop: {stop}, {tol:g}"
+                    setting[name] = (stop, tol)
+                    rows.append((name, h, rate, *error(mine["t"], mine["body_theta"], mine["tip_y"], "tisolar")))
 
         def best(prefix):
             ok = [r for r in rows if r[0].startswith(prefix) and "first build" not in r[0]
@@ -154,17 +160,17 @@ def main(argv=None):
         paired = []    # (Exudyn, tisolar) instance-s per wall-s, round after round
         for _ in range(args.rounds if ex_best and ti_best else 0):
             ex_rate, _ = _exudyn_rate(pool, sunrise, t_sim, ex_best[1], *setting[ex_best[0]])
-            paired.append((ex_rate, tisolar_run(ti_best[1], setting[ti_best[0]])[0]))
+            paired.append((ex_rate, tisolar_run(ti_best[1], *setting[ti_best[0]])[0]))
     d_codes = error(t_ex, th_ex, tip_ex, "tisolar")
     print(f"ideal-joint spacecraft (case B), {t_sim} s simulated, {cores} cores; each code's accuracy against its "
           f"own run at h = {H_REF:g} s (targets: {TARGET_THETA:g} rad, {TARGET_TIP:g} m); the two converged runs "
           f"differ by {d_codes[0]:.1e} rad, {d_codes[1]:.1e} m")
-    print(f"{'runner':56s} {'h [s]':>7s} {'inst-s/wall-s':>13s} {'vs Exudyn best':>14s} {'max|Δθ| rad':>12s} "
+    print(f"{'runner':64s} {'h [s]':>7s} {'inst-s/wall-s':>13s} {'vs Exudyn best':>14s} {'max|Δθ| rad':>12s} "
           f"{'max|Δtip y| m':>13s}")
     for name, h, v, dth, dtip in rows:
         ok = dth <= TARGET_THETA and dtip <= TARGET_TIP
         vs = f"{v / ex_best[2]:14.2f}" if ex_best else f"{'—':>14s}"
-        print(f"{name:56s} {h:7.1e} {v:13.2f} {vs} {dth:12.2e} {dtip:13.2e}{'' if ok else '  (misses the targets)'}")
+        print(f"{name:64s} {h:7.1e} {v:13.2f} {vs} {dth:12.2e} {dtip:13.2e}{'' if ok else '  (misses the targets)'}")
     if ex_best and ti_best:
         print(f"each at its fastest accurate setting in the scan: tisolar (h = {ti_best[1]:g} s) {ti_best[2]:.1f} vs "
               f"{ex_best[0]} (h = {ex_best[1]:g} s) {ex_best[2]:.1f} instance-s per wall-s: "
