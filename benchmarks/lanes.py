@@ -14,7 +14,9 @@ running IJ-T-M batch:
 * **the structured re-solve** — ``bordered_tridiagonal_resolve`` with the stored factors and
   pivots; the lane code reads the factors packed per instance, contiguous and lane-major
   (``packed_factors``: 3.9 KB instead of entries spread over the 14 KB matrix), its 4 × 4 and
-  10 × 10 loops unrolled on constant offsets and every row exchange a ``ti.select``;
+  10 × 10 loops unrolled on constant offsets and every row exchange a ``ti.select`` (it
+  substitutes through the LUs; since 2026-12-18 the engine's re-solve multiplies by the
+  blocks' stored inverses instead, so the two agree to round-off, not bit for bit);
 * **the tangent and the factorisation** are not rewritten: with Jacobian reuse they run once
   per ~300 attempted steps here (the run's factorisations per step are printed), so their
   lanes would buy at most that share.
@@ -78,7 +80,7 @@ def main(argv=None):
     from tisolar.sim.kernels.ancf import GAUSS_W, GAUSS_XI
     from tisolar.sim.kernels.layout import node_base
     from profile_step import seconds_per_launch     # benchmarks/, this script's folder
-    from tisolar.sim.kernels.linalg import ROOT_SIZE, bordered_tridiagonal_factor, bordered_tridiagonal_resolve
+    from tisolar.sim.kernels.linalg import ROOT_SIZE
 
     lanes = [int(x) for x in args.lanes.split(",")]
     cap = int(os.environ.get("TISOLAR_CAPACITY", "1024"))
@@ -99,7 +101,7 @@ def main(argv=None):
     def assemble_and_factor():
         for i in range(n):
             ig.assembly.assemble(i, t, 1.0, h * 0.5, s, s, 1.0, MODE_STEP, 1)
-            bordered_tridiagonal_factor(st.mat, st.pivots, i, ne, nq)
+            ig.linear.factor(i)
 
     @ti.kernel
     def panel_today():
@@ -122,7 +124,7 @@ def main(argv=None):
     @ti.kernel
     def resolve_today():
         for i in range(n):
-            bordered_tridiagonal_resolve(st.mat, ws.rhs, st.pivots, i, ne, nq)
+            ig.linear.resolve(i)
 
     assemble_and_factor()
     q_np, acc_np = st.q.to_numpy()[:n, :nq], st.acc.to_numpy()[:n, :nq]

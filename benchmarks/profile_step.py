@@ -2,7 +2,9 @@
 
 Shows: core-microseconds per instance (wall × cores / N) of the parts of one generalized-α
 step of the IJ-T-M preset at N = --n — full assembly (matrix + right-hand side), residual-
-only assembly, structured factorisation, re-solve with stored factors, dense LU, one
+only assembly, structured factorisation, re-solve with stored factors (by substitution, as in
+the step that factorises, and by the block inverses made for factors that outlive their step,
+with the cost of making them), dense LU, one
 thermal FEM step of the columns, the outputs and metrics every accepted step records — and, for comparison, one whole step as measured by
 advance(). Each part runs in its own kernel over the batch, repeated --repeat times on a
 state taken from a running simulation.
@@ -50,7 +52,7 @@ def main(argv=None):
 
     from tisolar.sim.engine import get_engine
     from tisolar.sim.integrator import MODE_STEP
-    from tisolar.sim.kernels.linalg import bordered_tridiagonal_factor, bordered_tridiagonal_resolve, lu_solve_inplace
+    from tisolar.sim.kernels.linalg import lu_solve_inplace
     from tisolar import preset
     n = args.n
     params = [preset(args.model, {"thermal.sunrise_time": 0.03 * (k % 10),
@@ -71,12 +73,18 @@ def main(argv=None):
     @ti.kernel
     def factor():
         for i in range(n):
-            bordered_tridiagonal_factor(st.mat, st.pivots, i, ig.n_elem, ig.nq)
+            ig.linear.factor(i)
 
     @ti.kernel
     def resolve():
         for i in range(n):
-            bordered_tridiagonal_resolve(st.mat, ws.rhs, st.pivots, i, ig.n_elem, ig.nq)
+            ig.linear.resolve(i)
+
+    @ti.kernel
+    def invert_blocks():
+        for i in range(n):
+            st.factor_inverse_ready[i] = 0
+            ig.linear.invert_blocks(i)
 
     @ti.kernel
     def dense_lu():
@@ -108,6 +116,9 @@ def main(argv=None):
             ("residual-only assembly", timed(assemble, 0)),
             ("structured factorisation", timed(factor, before=lambda: assemble(1))),
             ("re-solve with stored factors", timed(resolve, before=lambda: (assemble(1), factor(), assemble(0)))),
+            ("their block inverses", timed(invert_blocks, before=lambda: (assemble(1), factor()))),
+            ("re-solve by the block inverses", timed(resolve, before=lambda: (assemble(1), factor(), invert_blocks(),
+                                                                             assemble(0)))),
             ("dense LU (reference path)", timed(dense_lu, before=lambda: eng.statics.assemble_all(t, 1.0, h * 0.5, s, s))),
             ("thermal FEM step (8 columns)", timed(thermal) if p0.thermal.load == "fem" else 0.0),
             ("outputs + metrics of a step", timed(outputs))]

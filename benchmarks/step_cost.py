@@ -15,6 +15,7 @@ counts say whether the versions took the same steps.
 
 Command:
     TISOLAR_CPU_THREADS=1 python benchmarks/step_cost.py [--model clearance|ideal] [--n 64] [--t-end 2] [--repeats 3]
+        [--newton-stop correction|contraction] [--newton-tol 1e-8]
 """
 import argparse
 import json
@@ -30,6 +31,9 @@ def main(argv=None):
     ap.add_argument("--n", type=int, default=64)
     ap.add_argument("--t-end", type=float, default=2.0)
     ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--newton-stop", choices=("correction", "contraction"), default=None,
+                    help="integrator.newton_stop of every instance (default: the preset's)")
+    ap.add_argument("--newton-tol", type=float, default=None, help="integrator.newton_tol of every instance")
     a = ap.parse_args(argv)
     from tisolar import preset, simulate
     n = a.n
@@ -40,6 +44,9 @@ def main(argv=None):
     else:
         ps = [preset("CJ-T-M", {"joint.clearance": 1e-4 + 3e-4 * k / max(n - 1, 1),
                                 "thermal.sunrise_time": 2.0 * (k % 8) / 8}) for k in range(n)]
+    over = {k: v for k, v in (("integrator.newton_stop", a.newton_stop), ("integrator.newton_tol", a.newton_tol))
+            if v is not None}
+    ps = [p.replace(over) for p in ps] if over else ps
     simulate(ps[:1], t_end=0.02, output_dt=0.01)           # compiled or loaded
     for _ in range(a.repeats):
         c0 = resource.getrusage(resource.RUSAGE_SELF).ru_utime

@@ -1,4 +1,5 @@
-"""The structured (bordered block-tridiagonal) Newton solve against the dense LU and numpy.
+"""The structured (bordered block-tridiagonal) Newton solve against the dense LU and numpy,
+by substitution and by its block inverses.
 
 Its precondition — interior panel nodes couple only to their neighbours, everything else
 lives in the 10×10 root block of body, node 0 and multipliers — is checked on assembled
@@ -10,6 +11,28 @@ import pytest
 
 from tisolar.sim.engine import get_engine
 from tisolar import preset, simulate
+
+_BY_INVERSES = {}
+
+
+def _resolve_by_inverses(eng, rhs):
+    """The stored structured factors' block inverses made, then rhs solved by them (the
+    re-solve of factors that outlive their step); the structured instances' solutions."""
+    import taichi as ti
+    ig = eng.integrator
+    if id(ig) not in _BY_INVERSES:
+        @ti.kernel
+        def run(n: ti.i32):
+            for i in range(n):
+                if ig.linear.structured(i):
+                    ig.linear.invert_blocks(i)
+                    ig.linear.resolve(i)
+        _BY_INVERSES[id(ig)] = run
+    full = eng.workspace.rhs.to_numpy()
+    full[:len(rhs), :rhs.shape[1]] = rhs
+    eng.workspace.rhs.from_numpy(full)
+    _BY_INVERSES[id(ig)](len(rhs))
+    return eng.workspace.rhs.to_numpy()[:len(rhs), :rhs.shape[1]]
 
 
 def _structure_mask(n_elem: int) -> np.ndarray:
@@ -73,10 +96,12 @@ def test_structured_solve_matches_dense_and_numpy(rng, t, cm, cc, ck, s):
     ok = cond < 1e13
     assert ok.sum() >= (3 if cm == 0 else m)
     scale = np.abs(ref).max(axis=1)
-    for half in (x[:m], x[m:]):
+    by_inverses = _resolve_by_inverses(eng, rhs)[:m]     # the structured factors are still stored
+    for half in (x[:m], x[m:], by_inverses):
         assert not bad[:m][ok].any() and not bad[m:][ok].any()
         err = np.abs(half - ref).max(axis=1) / scale
         assert np.all(err[ok] < 1e-15 * cond[ok] * 10), (err, cond)
+    assert not np.array_equal(by_inverses, x[:m]), "the inverses' products are another arithmetic"
 
 
 def test_structured_solve_flags_a_singular_system():

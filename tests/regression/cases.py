@@ -88,10 +88,23 @@ REFERENCE = {
     # tolerances (checked against them before regenerating: 0 of the results and 0 of the
     # series outside). Output times stepped through in blocks (one launch) and the option
     # integrator.newton_stop reproduced the previous table bit for bit before that.
-    "commit": "|r′|⁻³ by a square root: round-off, within the previous tolerances",
-    "date": "2026-12-17",
-    "why": "the ANCF curvature without pow(): the residual 1.4–1.6× faster; every quantity within the "
-           "previous table's measured cross-platform tolerances",
+    # 2026-12-18: the structured re-solve multiplies by the explicit inverses of the
+    # diagonal blocks (D̃_k⁻¹ and the root block's) for factors that outlive the step that
+    # built them, instead of substituting through their LUs (kernels/linalg.py): round-off
+    # in those solves. Steps, iterations and factorisations of every fixed-step case are
+    # unchanged; two adaptive clearance cases took other iterates through the rattling
+    # (CJ-T 13143 → 13140 Newton iterations, 1994 → 1996 factorisations; CJ-M+continuous-
+    # step 2483 → 2484 accepted and 542 → 544 rejected steps), within their tolerances.
+    # Checked against the previous tables before regenerating: 0 of the series and, of the
+    # results, one quantity of two cases outside — final_control_force_y of III and IJ-T
+    # (the same motion), 1.9e-12 relative against a tolerance at its floor, 1e-12 of its
+    # scale, which neither perturbation had moved; the controller's y force is a gain times
+    # the body's small y offset, and final_body_y moved 5e-13 relative, within its tolerance.
+    "commit": "the re-solve by explicit block inverses: round-off",
+    "date": "2026-12-18",
+    "why": "the structured re-solve by products with stored block inverses (1.3–1.6× faster alone) for factors "
+           "that outlive their step; every series and every result but one within the previous tolerances "
+           "(that one 1.9e-12 relative against a floor of 1e-12)",
 }
 
 

@@ -158,6 +158,7 @@ class GeneralizedAlpha:
         # at every output time)
         if can_reuse and ti.abs(h - self.state.jac_h[i]) <= _SNAP * self.state.jac_h[i]:
             reuse = 1
+            self.linear.invert_blocks(i)      # the factors outlived their step
         d_prev = 0.0
         max_iter = p.integrator_newton_max_iter
         if th_ok == 0:

@@ -5,6 +5,7 @@ import numpy as np
 import taichi as ti
 
 from .dims import ENVELOPE_CHANNELS, WORK_NAMES, Dims
+from .kernels.linalg import inverse_size
 
 __all__ = ["State", "FIELDS", "GROUPS"]
 
@@ -41,6 +42,8 @@ FIELDS = {
         "step_count": ("i32", _n), "reject_count": ("i32", _n), "newton_count": ("i32", _n), "jac_count": ("i32", _n),
         "streak": ("i32", _n), "mat": ("f64", lambda d: (d.instance_count, d.system_size, d.system_size)),
         "pivots": ("i32", lambda d: (d.instance_count, 4 * d.elem_count + 10)), "jac_h": ("f64", _n),
+        "factor_inverse": ("f64", lambda d: (d.instance_count, inverse_size(d.elem_count))),
+        "factor_inverse_ready": ("i32", _n),
     },
     # what the outputs need between records: the boundaries, the envelopes, the running metrics
     "recorder": {
@@ -98,9 +101,13 @@ class State:
             them onto the output grid (N, output_count) [SI].
         envelope: max |·| of :data:`tisolar.sim.dims.ENVELOPE_CHANNELS` over the accepted steps
             since the last record (N, 3).
-        mat, pivots, jac_h: the iteration matrix (N, n, n), n = ``dims.system_size``, the row
-            exchanges of its structured factors (N, 4 elem_count + 10) and the step size the
-            stored factors were built for (N,; 0: none stored). With Jacobian reuse the
+        mat, pivots, jac_h: the iteration matrix (N, n, n), n = ``dims.system_size``, the
+            row exchanges of its structured factors (N, 4 elem_count + 10) and the step size
+            the stored factors were built for (N,; 0: none stored).
+        factor_inverse, factor_inverse_ready: the inverses of the structured factors'
+            diagonal blocks, which the re-solve multiplies by once the factors outlive their
+            step (N, 16 elem_count + 100; :func:`tisolar.sim.kernels.linalg.inverse_size`),
+            and whether they belong to the stored factors (N,; 1: yes). With Jacobian reuse the
             factors carry over from step to step, so they are part of the state: a
             checkpoint without them would continue with other Newton iterates.
     """

@@ -8,7 +8,8 @@ import taichi as ti
 
 from .layout import node_base
 
-__all__ = ["lu_solve_inplace", "bordered_tridiagonal_factor", "bordered_tridiagonal_resolve", "root_index",
+__all__ = ["lu_solve_inplace", "bordered_tridiagonal_factor", "bordered_tridiagonal_resolve",
+           "bordered_tridiagonal_resolve_by_inverses", "store_block_inverses", "inverse_size", "root_index",
            "ROOT_SIZE"]
 
 
@@ -234,6 +235,133 @@ def bordered_tridiagonal_resolve(a: ti.template(), b: ti.template(), piv: ti.tem
             cr = root_index(c, nq)
             s -= a[i, kr, cr] * b[i, cr]
         b[i, kr] = s / a[i, kr, kr]
+    # nodes root to tip: x_k = g_k − G_k x_{k−1}
+    for k in range(1, n_elem + 1):
+        r0 = node_base(k)
+        p0 = r0 - 4
+        for r in range(4):
+            s = b[i, r0 + r]
+            for m in range(4):
+                s -= a[i, r0 + r, p0 + m] * b[i, p0 + m]
+            b[i, r0 + r] = s
+
+
+INVERSE_SIZE_PER_NODE = 16
+"""Entries of inv[i] per panel node k ≥ 1 (D̃_k⁻¹, 4 × 4 row-major, at 16 (k − 1)); the root
+block's inverse (10 × 10 row-major, in root order) follows at 16 n_elem."""
+
+
+def inverse_size(n_elem: int) -> int:
+    """Entries per instance of the inverses field of :func:`store_block_inverses`."""
+    return INVERSE_SIZE_PER_NODE * n_elem + ROOT_SIZE * ROOT_SIZE
+
+
+@ti.func
+def store_block_inverses(a: ti.template(), piv: ti.template(), inv: ti.template(), i: ti.i32,
+                    n_elem: ti.i32, nq: ti.i32):
+    """D̃_k⁻¹ of every node and the root block's inverse → inv[i], from the LUs that
+    :func:`bordered_tridiagonal_factor` left in a[i] and piv[i]: the identity through the
+    row exchanges, L and U in the order they were made (each column as the substitution
+    would treat that unit vector), on local copies of the factors.
+
+    With them :func:`bordered_tridiagonal_resolve_by_inverses` multiplies instead of
+    substituting: the 4 × 4 and 10 × 10 triangular solves are chains of dependent
+    operations with a division at every row, a matrix–vector product is independent rows —
+    the re-solve ran 1.3–1.6× faster alone (docs/performance.md). They cost two to three
+    re-solves, so the engine makes them only for factors that outlive their step
+    (GeneralizedAlpha.newton_step). The work is done on local matrices: on the fields,
+    every store could alias the factors' entries for LLVM, and the same arithmetic took
+    9 µs instead of ≈ 3."""
+    for k in range(1, n_elem + 1):
+        r0 = node_base(k)
+        lu = ti.Matrix.zero(ti.f64, 4, 4)
+        e = ti.Matrix.identity(ti.f64, 4)
+        for r in range(4):
+            for c in range(4):
+                lu[r, c] = a[i, r0 + r, r0 + c]
+        for c in range(4):
+            pc = piv[i, 4 * (k - 1) + c]
+            if pc != c:
+                for m in range(4):
+                    tmp = e[c, m]
+                    e[c, m] = e[pc, m]
+                    e[pc, m] = tmp
+            for r in range(c + 1, 4):
+                for m in range(4):
+                    e[r, m] = e[r, m] - lu[r, c] * e[c, m]
+        for cc in range(4):
+            c = 3 - cc
+            for m in range(4):
+                s = e[c, m]
+                for u in range(c + 1, 4):
+                    s -= lu[c, u] * e[u, m]
+                e[c, m] = s / lu[c, c]
+        e0 = INVERSE_SIZE_PER_NODE * (k - 1)
+        for r in range(4):
+            for m in range(4):
+                inv[i, e0 + 4 * r + m] = e[r, m]
+    lu = ti.Matrix.zero(ti.f64, ROOT_SIZE, ROOT_SIZE)
+    e = ti.Matrix.identity(ti.f64, ROOT_SIZE)
+    for r in range(ROOT_SIZE):
+        for c in range(ROOT_SIZE):
+            lu[r, c] = a[i, root_index(r, nq), root_index(c, nq)]
+    for k in range(ROOT_SIZE):
+        pk = piv[i, 4 * n_elem + k]
+        if pk != k:
+            for m in range(ROOT_SIZE):
+                tmp = e[k, m]
+                e[k, m] = e[pk, m]
+                e[pk, m] = tmp
+        for r in range(k + 1, ROOT_SIZE):
+            for m in range(ROOT_SIZE):
+                e[r, m] = e[r, m] - lu[r, k] * e[k, m]
+    for kk in range(ROOT_SIZE):
+        k = ROOT_SIZE - 1 - kk
+        for m in range(ROOT_SIZE):
+            s = e[k, m]
+            for c in range(k + 1, ROOT_SIZE):
+                s -= lu[k, c] * e[c, m]
+            e[k, m] = s / lu[k, k]
+    e0 = INVERSE_SIZE_PER_NODE * n_elem
+    for r in range(ROOT_SIZE):
+        for m in range(ROOT_SIZE):
+            inv[i, e0 + ROOT_SIZE * r + m] = e[r, m]
+
+
+@ti.func
+def bordered_tridiagonal_resolve_by_inverses(a: ti.template(), inv: ti.template(), b: ti.template(),
+                                             i: ti.i32, n_elem: ti.i32, nq: ti.i32):
+    """:func:`bordered_tridiagonal_resolve` by products with the inverses that
+    :func:`store_block_inverses` left in inv[i] (the factors in a[i] as the factorisation
+    left them): tip to root g_k = D̃_k⁻¹ b_k and b_{k−1} −= O_{k−1,k} g_k, the root block's
+    x by its inverse, then root to tip x_k = g_k − G_k x_{k−1}. The same solution to
+    round-off (tests/kernels/test_linear_solver.py)."""
+    for kk in range(n_elem):
+        k = n_elem - kk
+        r0 = node_base(k)
+        p0 = r0 - 4
+        e0 = INVERSE_SIZE_PER_NODE * (k - 1)
+        g = ti.Vector.zero(ti.f64, 4)
+        for r in ti.static(range(4)):
+            s = 0.0
+            for u in ti.static(range(4)):
+                s += inv[i, e0 + 4 * r + u] * b[i, r0 + u]
+            g[r] = s
+        for r in ti.static(range(4)):
+            b[i, r0 + r] = g[r]
+            s = 0.0
+            for u in ti.static(range(4)):
+                s += a[i, p0 + r, r0 + u] * g[u]
+            b[i, p0 + r] = b[i, p0 + r] - s
+    e0 = INVERSE_SIZE_PER_NODE * n_elem
+    y = ti.Vector.zero(ti.f64, ROOT_SIZE)
+    for m in ti.static(range(ROOT_SIZE)):
+        y[m] = b[i, root_index(m, nq)]
+    for r in range(ROOT_SIZE):
+        s = 0.0
+        for c in ti.static(range(ROOT_SIZE)):
+            s += inv[i, e0 + ROOT_SIZE * r + c] * y[c]
+        b[i, root_index(r, nq)] = s
     # nodes root to tip: x_k = g_k − G_k x_{k−1}
     for k in range(1, n_elem + 1):
         r0 = node_base(k)

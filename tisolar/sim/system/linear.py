@@ -1,10 +1,11 @@
 """The instance's linear solve of the Newton system: the structured bordered
-block-tridiagonal factorisation (kernels/linalg.py), whose factors stay in State.mat for
-reuse, or dense LU with partial pivoting as the reference."""
+block-tridiagonal factorisation (kernels/linalg.py), whose factors stay in State.mat (and
+their block inverses in State.factor_inverse) for reuse, or dense LU with partial pivoting as the reference."""
 import taichi as ti
 
 from ..enums import LinearSolver
-from ..kernels.linalg import bordered_tridiagonal_factor, bordered_tridiagonal_resolve, lu_solve_inplace
+from ..kernels.linalg import (bordered_tridiagonal_factor, bordered_tridiagonal_resolve,
+                              bordered_tridiagonal_resolve_by_inverses, lu_solve_inplace, store_block_inverses)
 from .part import Part
 
 __all__ = ["LinearSystem"]
@@ -14,7 +15,7 @@ __all__ = ["LinearSystem"]
 class LinearSystem(Part):
     # the State fields this part reads and writes (tests/unit/test_state_owners.py checks the code)
     STATE_READS = ()
-    STATE_WRITES = ("mat", "pivots")
+    STATE_WRITES = ("factor_inverse", "factor_inverse_ready", "mat", "pivots")
 
     def __init__(self, model, state, ws):
         super().__init__(model, state, ws)
@@ -34,12 +35,29 @@ class LinearSystem(Part):
             bad = lu_solve_inplace(self.state.mat, self.ws.rhs, i, self.ns)
         else:
             bad = bordered_tridiagonal_factor(self.state.mat, self.state.pivots, i, self.n_elem, self.nq)
+            self.state.factor_inverse_ready[i] = 0
         return bad
 
     @ti.func
+    def invert_blocks(self, i):
+        """The stored factors' block inverses, once per factorisation: for factors that
+        outlive the step that built them (their re-solves then multiply, 1.3–1.6× faster alone;
+        the inverses cost two to three re-solves, more than a step that refactorises would
+        get back)."""
+        if self.structured(i) and self.state.factor_inverse_ready[i] == 0:
+            store_block_inverses(self.state.mat, self.state.pivots, self.state.factor_inverse, i,
+                                 self.n_elem, self.nq)
+            self.state.factor_inverse_ready[i] = 1
+
+    @ti.func
     def resolve(self, i):
-        """rhs[i] ← mat[i]⁻¹ rhs[i] with the stored structured factors."""
-        bordered_tridiagonal_resolve(self.state.mat, self.ws.rhs, self.state.pivots, i, self.n_elem, self.nq)
+        """rhs[i] ← mat[i]⁻¹ rhs[i] with the stored structured factors: by their block
+        inverses where :meth:`invert_blocks` made them, else by substitution."""
+        if self.state.factor_inverse_ready[i] == 1:
+            bordered_tridiagonal_resolve_by_inverses(self.state.mat, self.state.factor_inverse, self.ws.rhs, i,
+                                                     self.n_elem, self.nq)
+        else:
+            bordered_tridiagonal_resolve(self.state.mat, self.ws.rhs, self.state.pivots, i, self.n_elem, self.nq)
 
     @ti.func
     def solve(self, i):
