@@ -189,6 +189,19 @@ def bordered_tridiagonal_factor(a: ti.template(), piv: ti.template(), i: ti.i32,
 
 
 @ti.func
+def _nodes_root_to_tip(a: ti.template(), b: ti.template(), i: ti.i32, n_elem: ti.i32):
+    """The re-solves' last sweep: x_k = g_k − G_k x_{k−1}, root to tip, the g_k in b[i]."""
+    for k in range(1, n_elem + 1):
+        r0 = node_base(k)
+        p0 = r0 - 4
+        for r in range(4):
+            s = b[i, r0 + r]
+            for m in range(4):
+                s -= a[i, r0 + r, p0 + m] * b[i, p0 + m]
+            b[i, r0 + r] = s
+
+
+@ti.func
 def bordered_tridiagonal_resolve(a: ti.template(), b: ti.template(), piv: ti.template(), i: ti.i32,
                                  n_elem: ti.i32, nq: ti.i32):
     """a[i] x = b[i], x → b[i], with the factors left by :func:`bordered_tridiagonal_factor`
@@ -235,15 +248,7 @@ def bordered_tridiagonal_resolve(a: ti.template(), b: ti.template(), piv: ti.tem
             cr = root_index(c, nq)
             s -= a[i, kr, cr] * b[i, cr]
         b[i, kr] = s / a[i, kr, kr]
-    # nodes root to tip: x_k = g_k − G_k x_{k−1}
-    for k in range(1, n_elem + 1):
-        r0 = node_base(k)
-        p0 = r0 - 4
-        for r in range(4):
-            s = b[i, r0 + r]
-            for m in range(4):
-                s -= a[i, r0 + r, p0 + m] * b[i, p0 + m]
-            b[i, r0 + r] = s
+    _nodes_root_to_tip(a, b, i, n_elem)
 
 
 INVERSE_SIZE_PER_NODE = 16
@@ -362,12 +367,4 @@ def bordered_tridiagonal_resolve_by_inverses(a: ti.template(), inv: ti.template(
         for c in ti.static(range(ROOT_SIZE)):
             s += inv[i, e0 + ROOT_SIZE * r + c] * y[c]
         b[i, root_index(r, nq)] = s
-    # nodes root to tip: x_k = g_k − G_k x_{k−1}
-    for k in range(1, n_elem + 1):
-        r0 = node_base(k)
-        p0 = r0 - 4
-        for r in range(4):
-            s = b[i, r0 + r]
-            for m in range(4):
-                s -= a[i, r0 + r, p0 + m] * b[i, p0 + m]
-            b[i, r0 + r] = s
+    _nodes_root_to_tip(a, b, i, n_elem)
