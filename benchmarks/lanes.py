@@ -14,9 +14,10 @@ running IJ-T-M batch:
 * **the structured re-solve** — ``bordered_tridiagonal_resolve`` with the stored factors and
   pivots; the lane code reads the factors packed per instance, contiguous and lane-major
   (``packed_factors``: 3.9 KB instead of entries spread over the 14 KB matrix), its 4 × 4 and
-  10 × 10 loops unrolled on constant offsets and every row exchange a ``ti.select`` (it
-  substitutes through the LUs; since 2026-12-18 the engine's re-solve multiplies by the
-  blocks' stored inverses instead, so the two agree to round-off, not bit for bit);
+  10 × 10 loops unrolled on constant offsets and every row exchange a ``ti.select``. Both it
+  and "today" substitute through the LUs, as the engine does in the step that factorises (the
+  engine's re-solve of factors that outlive their step multiplies by the blocks' inverses
+  instead; ``profile_step.py`` times both);
 * **the tangent and the factorisation** are not rewritten: with Jacobian reuse they run once
   per ~300 attempted steps here (the run's factorisations per step are printed), so their
   lanes would buy at most that share.

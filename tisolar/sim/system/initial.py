@@ -17,8 +17,8 @@ class InitialState(Part):
     STATE_READS = ()
     STATE_WRITES = ("acc", "contact_on", "contact_vel0", "dt", "energy_start", "factor_inverse_ready",
                     "fail_time", "impact_count", "jac_count", "jac_h", "lam", "metric_max", "newton_count",
-                    "power_prev", "q", "reason", "reject_count", "slip_total", "status", "step_count", "streak", "t", "temp",
-                    "temp_prev", "thermal_loads", "thermal_window", "v", "wear", "work")
+                    "power_prev", "q", "reason", "reject_count", "slip_total", "status", "step_count", "streak",
+                    "t", "temp", "temp_prev", "thermal_loads", "thermal_window", "v", "wear", "work")
 
     def __init__(self, model, state, ws):
         super().__init__(model, state, ws)
