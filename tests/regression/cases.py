@@ -100,11 +100,20 @@ REFERENCE = {
     # (the same motion), 1.9e-12 relative against a tolerance at its floor, 1e-12 of its
     # scale, which neither perturbation had moved; the controller's y force is a gain times
     # the body's small y offset, and final_body_y moved 5e-13 relative, within its tolerance.
-    "commit": "the re-solve by explicit block inverses: round-off",
+    # 2026-12-18 (second session): a spare factorisation, the last one built for another step
+    # size (LinearSystem.take_factors_for): an adaptive step that moves between two rungs of
+    # its ladder and back reuses each rung's factors instead of rebuilding them. Every fixed-
+    # step case unchanged bit for bit; the five clearance cases with Jacobian reuse take other
+    # Newton iterates (factorisations 1996 → 367 in CJ-T, 921 → 354 in CJ-T-M; Newton
+    # iterations +0.5 to +9 %) and, through the rattling, other trajectories: 5 results and 8
+    # series quantities of CJ-T-M+sun, CJ-T-M and CJ-T outside the previous tolerances, which
+    # are round-off's. Against a run of the same case at error_tol / 100 they are as accurate
+    # as before: deploy_angle within 7.5e-6 … 1.7e-5 rad (before 1.1e-5 … 1.5e-5), tip_y_rel
+    # within 3.8e-6 … 2.6e-5 m (before 4.1e-6 … 1.6e-5), the clearance integration error.
+    "commit": "a spare factorisation for the adaptive step's other rung",
     "date": "2026-12-18",
-    "why": "the structured re-solve by products with stored block inverses (1.3–1.6× faster alone) for factors "
-           "that outlive their step; every series and every result but one within the previous tolerances "
-           "(that one 1.9e-12 relative against a floor of 1e-12)",
+    "why": "the adaptive clearance cases reuse the factors of the last other step size: other Newton iterates, "
+           "other rattling within the integration error; the fixed-step cases unchanged bit for bit",
 }
 
 

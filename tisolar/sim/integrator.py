@@ -145,9 +145,9 @@ class GeneralizedAlpha:
         bq = (1.0 - am) / (be * h * h * (1.0 - af))
         aq = 1.0 / (be * h * h)
         # modified Newton: the factorised iteration matrix of an earlier iteration — or an
-        # earlier step of the same size — is reused while the corrections contract by at
-        # least a factor _REUSE_CONTRACTION per iteration; a fresh one is built when the
-        # step size changed, at the first sign of slow contraction, or always with
+        # earlier step of the same size (the last two sizes' are kept) — is reused while the
+        # corrections contract by at least a factor _REUSE_CONTRACTION per iteration; a fresh
+        # one is built for a third step size, at the first sign of slow contraction, or always with
         # jacobian_reuse off or the dense solver. The converged state meets the same Newton
         # tolerance; only the iterates and their count change.
         structured = self.linear.structured(i)
@@ -156,9 +156,8 @@ class GeneralizedAlpha:
         # a step that snapped onto an output time differs from the one the factors were
         # built for by round-off (≤ 1e-6 h): reuse them (it used to cost a factorisation
         # at every output time)
-        if can_reuse and ti.abs(h - self.state.jac_h[i]) <= _SNAP * self.state.jac_h[i]:
-            reuse = 1
-            self.linear.invert_blocks(i)      # the factors outlived their step
+        if can_reuse:
+            reuse = self.linear.take_factors_for(i, h, _SNAP)
         d_prev = 0.0
         max_iter = p.integrator_newton_max_iter
         if th_ok == 0:

@@ -44,6 +44,10 @@ FIELDS = {
         "pivots": ("i32", lambda d: (d.instance_count, 4 * d.elem_count + 10)), "jac_h": ("f64", _n),
         "factor_inverse": ("f64", lambda d: (d.instance_count, inverse_size(d.elem_count))),
         "factor_inverse_ready": ("i32", _n),
+        "mat_spare": ("f64", lambda d: (d.instance_count, d.system_size, d.system_size)),
+        "pivots_spare": ("i32", lambda d: (d.instance_count, 4 * d.elem_count + 10)), "jac_h_spare": ("f64", _n),
+        "factor_inverse_spare": ("f64", lambda d: (d.instance_count, inverse_size(d.elem_count))),
+        "factor_inverse_ready_spare": ("i32", _n),
     },
     # what the outputs need between records: the boundaries, the envelopes, the running metrics
     "recorder": {
@@ -110,6 +114,11 @@ class State:
             and whether they belong to the stored factors (N,; 1: yes). With Jacobian reuse the
             factors carry over from step to step, so they are part of the state: a
             checkpoint without them would continue with other Newton iterates.
+        mat_spare, pivots_spare, jac_h_spare, factor_inverse_spare, factor_inverse_ready_spare:
+            a second stored factorisation, the last one built for another step size, with
+            its row exchanges, step size (0: none), block inverses and their flag; an
+            adaptive step alternates between neighbouring rungs of its ladder, and each
+            rung's factors are kept (LinearSystem.swap_factors).
     """
 
     def __init__(self, dims: Dims):

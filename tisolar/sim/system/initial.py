@@ -16,7 +16,7 @@ class InitialState(Part):
     # the State fields this part reads and writes (tests/unit/test_state_owners.py checks the code)
     STATE_READS = ()
     STATE_WRITES = ("acc", "contact_on", "contact_vel0", "dt", "energy_start", "factor_inverse_ready",
-                    "fail_time", "impact_count", "jac_count", "jac_h", "lam", "metric_max", "newton_count",
+                    "factor_inverse_ready_spare", "fail_time", "impact_count", "jac_count", "jac_h", "jac_h_spare", "lam", "metric_max", "newton_count",
                     "power_prev", "q", "reason", "reject_count", "slip_total", "status", "step_count", "streak",
                     "t", "temp", "temp_prev", "thermal_loads", "thermal_window", "v", "wear", "work")
 
@@ -70,6 +70,8 @@ class InitialState(Part):
         self.state.jac_count[i] = 0
         self.state.jac_h[i] = 0.0
         self.state.factor_inverse_ready[i] = 0
+        self.state.jac_h_spare[i] = 0.0
+        self.state.factor_inverse_ready_spare[i] = 0
         self.state.streak[i] = 0
         for m in range(self.model.dims.metric_count):
             self.state.metric_max[i, m] = 0.0

@@ -5,7 +5,9 @@ import taichi as ti
 
 from ..enums import LinearSolver
 from ..kernels.linalg import (bordered_tridiagonal_factor, bordered_tridiagonal_resolve,
-                              bordered_tridiagonal_resolve_by_inverses, lu_solve_inplace, store_block_inverses)
+                              bordered_tridiagonal_resolve_by_inverses, inverse_size, lu_solve_inplace, root_index,
+                              store_block_inverses, ROOT_SIZE)
+from ..kernels.layout import node_base
 from .part import Part
 
 __all__ = ["LinearSystem"]
@@ -15,12 +17,14 @@ __all__ = ["LinearSystem"]
 class LinearSystem(Part):
     # the State fields this part reads and writes (tests/unit/test_state_owners.py checks the code)
     STATE_READS = ()
-    STATE_WRITES = ("factor_inverse", "factor_inverse_ready", "mat", "pivots")
+    STATE_WRITES = ("factor_inverse", "factor_inverse_ready", "factor_inverse_ready_spare", "factor_inverse_spare",
+                    "jac_h", "jac_h_spare", "mat", "mat_spare", "pivots", "pivots_spare")
 
     def __init__(self, model, state, ws):
         super().__init__(model, state, ws)
         d = self.dims
         self.n_elem, self.nq, self.ns = d.elem_count, d.q_count, d.system_size
+        self.n_inverse = inverse_size(d.elem_count)
 
     @ti.func
     def structured(self, i):
@@ -48,6 +52,64 @@ class LinearSystem(Part):
             store_block_inverses(self.state.mat, self.state.pivots, self.state.factor_inverse, i,
                                  self.n_elem, self.nq)
             self.state.factor_inverse_ready[i] = 1
+
+    @ti.func
+    def take_factors_for(self, i, h, snap):
+        """1 if stored factors were built for the step h [s] (to a relative ``snap``): the
+        current ones, or the spare, which then becomes current — an adaptive step moves
+        between neighbouring rungs of its ladder and back, and each rung's last factors are
+        kept. They get their block inverses (they outlive their step). 0: none; the
+        current factors, if any, become the spare, and a new factorisation replaces the
+        current."""
+        reuse = 0
+        jh = self.state.jac_h[i]
+        hs = self.state.jac_h_spare[i]
+        if ti.abs(h - jh) > snap * jh and (jh > 0.0 or ti.abs(h - hs) <= snap * hs):
+            self.swap_factors(i)
+            jh = hs
+        if ti.abs(h - jh) <= snap * jh:
+            reuse = 1
+            self.invert_blocks(i)
+        return reuse
+
+    @ti.func
+    def swap_factors(self, i):
+        """Exchanges the stored factorisation (the structured factors' entries, row
+        exchanges, block inverses, step size) with the spare: 484 of the 42 × 42 matrix's
+        entries for 8 elements (the structure of :func:`bordered_tridiagonal_factor`), a
+        few µs against the assembly and factorisation a hit saves (≈ 50 µs)."""
+        for k in range(1, self.n_elem + 1):
+            r0 = node_base(k)
+            p0 = r0 - 4
+            for r in range(4):
+                for c in range(4):
+                    self._swap_entry(i, r0 + r, r0 + c)
+                    self._swap_entry(i, r0 + r, p0 + c)
+                    self._swap_entry(i, p0 + r, r0 + c)
+        for r in range(ROOT_SIZE):
+            for c in range(ROOT_SIZE):
+                self._swap_entry(i, root_index(r, self.nq), root_index(c, self.nq))
+        for k in range(4 * self.n_elem + ROOT_SIZE):
+            x = self.state.pivots[i, k]
+            self.state.pivots[i, k] = self.state.pivots_spare[i, k]
+            self.state.pivots_spare[i, k] = x
+        ready = self.state.factor_inverse_ready[i]
+        if ready == 1 or self.state.factor_inverse_ready_spare[i] == 1:
+            for k in range(self.n_inverse):
+                x = self.state.factor_inverse[i, k]
+                self.state.factor_inverse[i, k] = self.state.factor_inverse_spare[i, k]
+                self.state.factor_inverse_spare[i, k] = x
+        self.state.factor_inverse_ready[i] = self.state.factor_inverse_ready_spare[i]
+        self.state.factor_inverse_ready_spare[i] = ready
+        h = self.state.jac_h[i]
+        self.state.jac_h[i] = self.state.jac_h_spare[i]
+        self.state.jac_h_spare[i] = h
+
+    @ti.func
+    def _swap_entry(self, i, r, c):
+        x = self.state.mat[i, r, c]
+        self.state.mat[i, r, c] = self.state.mat_spare[i, r, c]
+        self.state.mat_spare[i, r, c] = x
 
     @ti.func
     def resolve(self, i):
