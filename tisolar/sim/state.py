@@ -118,7 +118,7 @@ class State:
             a second stored factorisation, the last one built for another step size, with
             its row exchanges, step size (0: none), block inverses and their flag; an
             adaptive step alternates between neighbouring rungs of its ladder, and each
-            rung's factors are kept (LinearSystem.swap_factors).
+            rung's factors are kept (LinearSystem.take_factors_for).
     """
 
     def __init__(self, dims: Dims):

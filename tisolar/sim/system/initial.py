@@ -16,9 +16,10 @@ class InitialState(Part):
     # the State fields this part reads and writes (tests/unit/test_state_owners.py checks the code)
     STATE_READS = ()
     STATE_WRITES = ("acc", "contact_on", "contact_vel0", "dt", "energy_start", "factor_inverse_ready",
-                    "factor_inverse_ready_spare", "fail_time", "impact_count", "jac_count", "jac_h", "jac_h_spare", "lam", "metric_max", "newton_count",
-                    "power_prev", "q", "reason", "reject_count", "slip_total", "status", "step_count", "streak",
-                    "t", "temp", "temp_prev", "thermal_loads", "thermal_window", "v", "wear", "work")
+                    "factor_inverse_ready_spare", "fail_time", "impact_count", "jac_count", "jac_h", "jac_h_spare",
+                    "lam", "metric_max", "newton_count", "power_prev", "q", "reason", "reject_count", "slip_total",
+                    "status", "step_count", "streak", "t", "temp", "temp_prev", "thermal_loads", "thermal_window",
+                    "v", "wear", "work")
 
     def __init__(self, model, state, ws):
         super().__init__(model, state, ws)

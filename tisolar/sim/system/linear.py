@@ -76,8 +76,9 @@ class LinearSystem(Part):
     def swap_factors(self, i):
         """Exchanges the stored factorisation (the structured factors' entries, row
         exchanges, block inverses, step size) with the spare: 484 of the 42 × 42 matrix's
-        entries for 8 elements (the structure of :func:`bordered_tridiagonal_factor`), a
-        few µs against the assembly and factorisation a hit saves (≈ 50 µs)."""
+        entries for 8 elements (the structure of :func:`bordered_tridiagonal_factor`; the
+        whole matrix made the clearance step 1.15× instead of 1.20×, docs/performance.md),
+        a fraction of the assembly and factorisation that a hit saves."""
         for k in range(1, self.n_elem + 1):
             r0 = node_base(k)
             p0 = r0 - 4
