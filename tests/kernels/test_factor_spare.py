@@ -10,6 +10,7 @@ import pytest
 
 from tisolar import preset
 from tisolar.sim.engine import get_engine
+from test_linear_solver import structure_mask      # a sibling module: pytest puts this folder on sys.path
 
 _KERNELS = {}
 _SNAP = 1e-6
@@ -53,23 +54,10 @@ def eng():
     return e
 
 
-def _structure(n_elem: int) -> np.ndarray:
-    """The entries the structured factors occupy: the root block and, per panel node k ≥ 1,
-    its diagonal block and its couplings to node k − 1."""
-    nq = 3 + 4 * (n_elem + 1)
-    root = list(range(7)) + [nq, nq + 1, nq + 2]
-    mask = np.zeros((nq + 3, nq + 3), bool)
-    mask[np.ix_(root, root)] = True
-    for k in range(1, n_elem + 1):
-        r, p = slice(3 + 4 * k, 7 + 4 * k), slice(4 * k - 1, 3 + 4 * k)
-        mask[r, r] = mask[r, p] = mask[p, r] = True
-    return mask
-
-
 def _holds(st, current, spare):
     """(h, marker) of the current and of the spare factorisation; the matrix entries outside
     the factors' structure stay where they were."""
-    mask = _structure(st.dims.elem_count)
+    mask = structure_mask(st.dims.elem_count)
     for (h, m), sfx in ((current, ""), (spare, "_spare")):
         assert _get(getattr(st, "jac_h" + sfx)) == h
         mat = _get(getattr(st, "mat" + sfx))
@@ -94,7 +82,7 @@ def test_the_spare_serves_its_step_and_becomes_current(eng):
 def test_a_third_step_size_keeps_the_last_factors_as_the_spare(eng):
     assert _take(eng, 2.5e-4) == 0
     assert _get(eng.state.jac_h_spare) == 1e-3
-    assert np.all(_get(eng.state.mat_spare)[_structure(eng.dims.elem_count)] == 1.0)
+    assert np.all(_get(eng.state.mat_spare)[structure_mask(eng.dims.elem_count)] == 1.0)
 
 
 def test_the_flag_of_the_block_inverses_travels_with_its_factors(eng):
@@ -110,7 +98,7 @@ def test_without_current_factors_the_spare_serves_its_step(eng):
     _set(eng.state.jac_h, 0.0)              # mat[0] holds no factorisation (e.g. after statics)
     assert _take(eng, 5e-4) == 1
     assert _get(eng.state.jac_h) == 5e-4
-    assert np.all(_get(eng.state.mat)[_structure(eng.dims.elem_count)] == 2.0)
+    assert np.all(_get(eng.state.mat)[structure_mask(eng.dims.elem_count)] == 2.0)
 
 
 def test_without_current_factors_a_third_step_size_keeps_the_spare(eng):

@@ -35,7 +35,9 @@ def _resolve_by_inverses(eng, rhs):
     return eng.workspace.rhs.to_numpy()[:len(rhs), :rhs.shape[1]]
 
 
-def _structure_mask(n_elem: int) -> np.ndarray:
+def structure_mask(n_elem: int) -> np.ndarray:
+    """The entries the structured factors occupy: the root block and, per panel node k ≥ 1,
+    its diagonal block and its couplings to node k − 1 (test_factor_spare.py uses it too)."""
     nq = 3 + 4 * (n_elem + 1)
     ns = nq + 3
     root = list(range(7)) + [nq, nq + 1, nq + 2]
@@ -84,7 +86,7 @@ def test_structured_solve_matches_dense_and_numpy(rng, t, cm, cc, ck, s):
         f.from_numpy(a)
     mat, rhs = eng.statics.assemble_all(t, cm, cc, ck, s)
     m = len(params) // 2
-    mask = _structure_mask(eng.dims.elem_count)
+    mask = structure_mask(eng.dims.elem_count)
     dense = mat[m:]
     assert np.all(mat[:, ~mask] == 0.0), "an entry outside the bordered block-tridiagonal structure"
     assert np.array_equal(mat[:m], dense) and np.array_equal(rhs[:m], rhs[m:])

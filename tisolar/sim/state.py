@@ -5,7 +5,7 @@ import numpy as np
 import taichi as ti
 
 from .dims import ENVELOPE_CHANNELS, WORK_NAMES, Dims
-from .kernels.linalg import inverse_size
+from .kernels.linalg import inverse_size, pivot_count
 
 __all__ = ["State", "FIELDS", "GROUPS"]
 
@@ -20,6 +20,18 @@ def _nq(d):
 
 def _columns(d):
     return (d.instance_count, d.elem_count, d.thermal_node_count)
+
+
+def _matrix(d):
+    return (d.instance_count, d.system_size, d.system_size)
+
+
+def _pivots(d):
+    return (d.instance_count, pivot_count(d.elem_count))
+
+
+def _inverses(d):
+    return (d.instance_count, inverse_size(d.elem_count))
 
 
 FIELDS = {
@@ -40,14 +52,10 @@ FIELDS = {
     "stepper": {
         "dt": ("f64", _n), "status": ("i32", _n), "reason": ("i32", _n), "fail_time": ("f64", _n),
         "step_count": ("i32", _n), "reject_count": ("i32", _n), "newton_count": ("i32", _n), "jac_count": ("i32", _n),
-        "streak": ("i32", _n), "mat": ("f64", lambda d: (d.instance_count, d.system_size, d.system_size)),
-        "pivots": ("i32", lambda d: (d.instance_count, 4 * d.elem_count + 10)), "jac_h": ("f64", _n),
-        "factor_inverse": ("f64", lambda d: (d.instance_count, inverse_size(d.elem_count))),
-        "factor_inverse_ready": ("i32", _n),
-        "mat_spare": ("f64", lambda d: (d.instance_count, d.system_size, d.system_size)),
-        "pivots_spare": ("i32", lambda d: (d.instance_count, 4 * d.elem_count + 10)), "jac_h_spare": ("f64", _n),
-        "factor_inverse_spare": ("f64", lambda d: (d.instance_count, inverse_size(d.elem_count))),
-        "factor_inverse_ready_spare": ("i32", _n),
+        "streak": ("i32", _n), "mat": ("f64", _matrix), "pivots": ("i32", _pivots), "jac_h": ("f64", _n),
+        "factor_inverse": ("f64", _inverses), "factor_inverse_ready": ("i32", _n),
+        "mat_spare": ("f64", _matrix), "pivots_spare": ("i32", _pivots), "jac_h_spare": ("f64", _n),
+        "factor_inverse_spare": ("f64", _inverses), "factor_inverse_ready_spare": ("i32", _n),
     },
     # what the outputs need between records: the boundaries, the envelopes, the running metrics
     "recorder": {

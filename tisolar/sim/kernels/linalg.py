@@ -9,8 +9,8 @@ import taichi as ti
 from .layout import node_base
 
 __all__ = ["lu_solve_inplace", "bordered_tridiagonal_factor", "bordered_tridiagonal_resolve",
-           "bordered_tridiagonal_resolve_by_inverses", "store_block_inverses", "inverse_size", "root_index",
-           "ROOT_SIZE"]
+           "bordered_tridiagonal_resolve_by_inverses", "store_block_inverses", "inverse_size", "pivot_count",
+           "swap_structured_entries", "root_index", "ROOT_SIZE"]
 
 
 ROOT_SIZE = 10
@@ -186,6 +186,38 @@ def bordered_tridiagonal_factor(a: ti.template(), piv: ti.template(), i: ti.i32,
                             cr = root_index(c, nq)
                             a[i, rr, cr] = a[i, rr, cr] - f * a[i, kr, cr]
     return bad
+
+
+def pivot_count(n_elem: int) -> int:
+    """Row exchanges per instance that :func:`bordered_tridiagonal_factor` stores: 4 per panel
+    node k ≥ 1, then the root block's."""
+    return 4 * n_elem + ROOT_SIZE
+
+
+@ti.func
+def swap_structured_entries(a: ti.template(), b: ti.template(), i: ti.i32, n_elem: ti.i32, nq: ti.i32):
+    """Exchanges a[i]'s and b[i]'s entries in the structure of :func:`bordered_tridiagonal_factor`
+    — per panel node k ≥ 1 its diagonal block and its couplings to node k − 1, and the root
+    block: the only entries its factors occupy and its re-solves read (484 of 42 × 42 for 8
+    elements)."""
+    for k in range(1, n_elem + 1):
+        r0 = node_base(k)
+        p0 = r0 - 4
+        for r in range(4):
+            for c in range(4):
+                _swap_entry(a, b, i, r0 + r, r0 + c)
+                _swap_entry(a, b, i, r0 + r, p0 + c)
+                _swap_entry(a, b, i, p0 + r, r0 + c)
+    for r in range(ROOT_SIZE):
+        for c in range(ROOT_SIZE):
+            _swap_entry(a, b, i, root_index(r, nq), root_index(c, nq))
+
+
+@ti.func
+def _swap_entry(a: ti.template(), b: ti.template(), i: ti.i32, r: ti.i32, c: ti.i32):
+    x = a[i, r, c]
+    a[i, r, c] = b[i, r, c]
+    b[i, r, c] = x
 
 
 @ti.func

@@ -5,9 +5,8 @@ import taichi as ti
 
 from ..enums import LinearSolver
 from ..kernels.linalg import (bordered_tridiagonal_factor, bordered_tridiagonal_resolve,
-                              bordered_tridiagonal_resolve_by_inverses, inverse_size, lu_solve_inplace, root_index,
-                              store_block_inverses, ROOT_SIZE)
-from ..kernels.layout import node_base
+                              bordered_tridiagonal_resolve_by_inverses, inverse_size, lu_solve_inplace, pivot_count,
+                              store_block_inverses, swap_structured_entries)
 from .part import Part
 
 __all__ = ["LinearSystem"]
@@ -24,7 +23,7 @@ class LinearSystem(Part):
         super().__init__(model, state, ws)
         d = self.dims
         self.n_elem, self.nq, self.ns = d.elem_count, d.q_count, d.system_size
-        self.n_inverse = inverse_size(d.elem_count)
+        self.n_inverse, self.n_pivots = inverse_size(d.elem_count), pivot_count(d.elem_count)
 
     @ti.func
     def structured(self, i):
@@ -75,22 +74,11 @@ class LinearSystem(Part):
     @ti.func
     def swap_factors(self, i):
         """Exchanges the stored factorisation (the structured factors' entries, row
-        exchanges, block inverses, step size) with the spare: 484 of the 42 × 42 matrix's
-        entries for 8 elements (the structure of :func:`bordered_tridiagonal_factor`; the
-        whole matrix made the clearance step 1.15× instead of 1.20×, docs/performance.md),
-        a fraction of the assembly and factorisation that a hit saves."""
-        for k in range(1, self.n_elem + 1):
-            r0 = node_base(k)
-            p0 = r0 - 4
-            for r in range(4):
-                for c in range(4):
-                    self._swap_entry(i, r0 + r, r0 + c)
-                    self._swap_entry(i, r0 + r, p0 + c)
-                    self._swap_entry(i, p0 + r, r0 + c)
-        for r in range(ROOT_SIZE):
-            for c in range(ROOT_SIZE):
-                self._swap_entry(i, root_index(r, self.nq), root_index(c, self.nq))
-        for k in range(4 * self.n_elem + ROOT_SIZE):
+        exchanges, block inverses, step size) with the spare. Only the factors' entries move
+        (:func:`swap_structured_entries`): the whole matrix made the clearance step 1.15×
+        instead of 1.20× (docs/performance.md)."""
+        swap_structured_entries(self.state.mat, self.state.mat_spare, i, self.n_elem, self.nq)
+        for k in range(self.n_pivots):
             x = self.state.pivots[i, k]
             self.state.pivots[i, k] = self.state.pivots_spare[i, k]
             self.state.pivots_spare[i, k] = x
@@ -105,12 +93,6 @@ class LinearSystem(Part):
         h = self.state.jac_h[i]
         self.state.jac_h[i] = self.state.jac_h_spare[i]
         self.state.jac_h_spare[i] = h
-
-    @ti.func
-    def _swap_entry(self, i, r, c):
-        x = self.state.mat[i, r, c]
-        self.state.mat[i, r, c] = self.state.mat_spare[i, r, c]
-        self.state.mat_spare[i, r, c] = x
 
     @ti.func
     def resolve(self, i):
