@@ -107,8 +107,9 @@ REFERENCE = {
     # Newton iterates (factorisations 1996 → 367 in CJ-T, 921 → 354 in CJ-T-M; Newton
     # iterations +0.5 to +9 %) and, through the rattling, other trajectories: 5 results and 8
     # series quantities of CJ-T-M+sun, CJ-T-M and CJ-T outside the previous tolerances, which
-    # are round-off's. Against a run of the same case at error_tol / 100 they are as accurate
-    # as before: deploy_angle within 7.5e-6 … 1.7e-5 rad (before 1.1e-5 … 1.5e-5), tip_y_rel
+    # are round-off's. Against a run of the same case at error_tol / 100 (a session script: the
+    # five cases and their error_tol / 100 twins in one simulate call, on each version of the
+    # code, max |Δ| of each series over the 1.5 s) they are as accurate as before: deploy_angle within 7.5e-6 … 1.7e-5 rad (before 1.1e-5 … 1.5e-5), tip_y_rel
     # within 3.8e-6 … 2.6e-5 m (before 4.1e-6 … 1.6e-5), the clearance integration error.
     "commit": "a spare factorisation for the adaptive step's other rung",
     "date": "2026-12-18",
