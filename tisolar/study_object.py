@@ -18,7 +18,9 @@ __all__ = ["Study"]
 class Study:
     """Build with :meth:`from_file`, :meth:`sample`, :meth:`design` or :meth:`load`; run with
     :meth:`run`; then :meth:`statistics`, :meth:`first_order`, :meth:`sobol`, :meth:`morris`,
-    :meth:`chaos`, :meth:`maps`. ``spec`` is the :class:`tisolar.studyfile.StudySpec` (the
+    :meth:`chaos`, :meth:`maps`; :meth:`write` the study file's tables and plots, or draw one
+    with :meth:`plot_distributions`, :meth:`plot_convergence`, :meth:`plot_sensitivity`,
+    :meth:`plot_scatter`. ``spec`` is the :class:`tisolar.studyfile.StudySpec` (the
     runnable ``spec.study``, the maps and statistics asked for, the sampled inputs and their
     distributions), ``result`` the :class:`tisolar.study.spec.EnsembleResult` once run or loaded."""
 
@@ -128,10 +130,7 @@ class Study:
         the study's ``[mc]`` columns), per cell where a sample is crossed with a grid."""
         from .study.reductions import _per_cell
         from .study.tables import mc_statistics
-        columns = list(columns or self.spec.mc.get("columns", []))
-        if not columns:
-            from .arguments import ArgumentError
-            raise ArgumentError("columns: give the summary columns (the study asks for no [mc] columns)")
+        columns = self._mc_columns(columns)
         if self.spec.cells:
             return _per_cell(self.summary, self.spec.cells, lambda m: mc_statistics(m, columns, exceed))
         return mc_statistics(self.summary, columns, exceed)
@@ -180,7 +179,66 @@ class Study:
             out["stability"] = stability_map(s, m["x"], m["y"], random_members=random_members(self.spec, [m["x"], m["y"]]))
         return out
 
+    # -- files and plots ------------------------------------------------------------------------
+    def write(self, out) -> list:
+        """The study file's tables and plots of this result into the folder ``out`` (created if
+        need be), as ``tisolar ensemble`` writes them after its run; the files written."""
+        from pathlib import Path
+
+        from .study.reductions import write_study_reductions
+        _ = self.summary                               # StudyError if the study has not run
+        out = Path(out)
+        out.mkdir(parents=True, exist_ok=True)
+        return write_study_reductions(self.spec, self.result, out)
+
+    def plot_distributions(self, path, columns: Sequence[str] | None = None):
+        """Histogram and ECDF with its 95 % band of each of ``columns`` (default: the study's
+        ``[mc]`` columns), the ``[mc.exceed]`` thresholds drawn; the PNG's path."""
+        from .io.plotting import plot_distributions
+        return plot_distributions(self.summary, self._mc_columns(columns), path, thresholds=self.spec.mc.get("exceed"))
+
+    def plot_convergence(self, path, columns: Sequence[str] | None = None):
+        """Each statistic's running estimate and 95 % interval against the members used: was
+        n enough? (``columns`` as :meth:`plot_distributions`); the PNG's path."""
+        from .io.plotting import plot_convergence
+        from .io.units import axis_label
+        from .study.statistics import convergence_table
+        columns = self._mc_columns(columns)
+        table = convergence_table(self.summary, columns, exceed=self.spec.mc.get("exceed"))
+        return plot_convergence(table, path, labels={c: axis_label(c) for c in columns})
+
+    def plot_sensitivity(self, output: str, path, *, method: str = "first_order", **options):
+        """The indices of ``output`` by ``method`` — ``first_order`` (from the sample), ``sobol``
+        (S1 and ST of a Saltelli design), ``morris`` (μ* and σ) — with their intervals, as the
+        method of that name returns them (``options`` go to it); the PNG's path."""
+        from .io.plotting import plot_morris, plot_sobol
+        from .io.units import axis_label
+        methods = {"first_order": self.first_order, "sobol": self.sobol, "morris": self.morris}
+        if method not in methods:
+            from .arguments import ArgumentError
+            raise ArgumentError(f"method = {method!r}: one of {', '.join(methods)}")
+        table = methods[method](output, **options)
+        plot = plot_morris if method == "morris" else plot_sobol
+        return plot(table, path, output_label=axis_label(output))
+
+    def plot_scatter(self, output: str, path):
+        """``output`` against each sampled input over the finished runs; the PNG's path."""
+        from .io.plotting import plot_input_scatter
+        from .io.units import axis_label
+        return plot_input_scatter(self._finished(), self._inputs(), output, path, output_label=axis_label(output))
+
     # -- helpers -------------------------------------------------------------------------------
+    def _mc_columns(self, columns) -> list[str]:
+        columns = list(columns or self.spec.mc.get("columns", []))
+        if not columns:
+            from .arguments import ArgumentError
+            raise ArgumentError("columns: give the summary columns (the study asks for no [mc] columns)")
+        missing = [c for c in columns if c not in self.summary.columns]
+        if missing:
+            from .arguments import ArgumentError
+            raise ArgumentError(f"columns: {', '.join(missing)} not in the summary")
+        return columns
+
     def _inputs(self) -> list[str]:
         if not self.spec.sampled:
             from .arguments import ArgumentError

@@ -224,6 +224,25 @@ def test_the_study_object_gives_the_study_files_tables(tmp_path):
     from tisolar.arguments import ArgumentError
     with pytest.raises(ArgumentError, match="not a Morris design"):
         back.morris("max_abs_contact_force")
+    # the files and plots: the study file's tables again from the loaded folder, one plot each
+    again = back.write(tmp_path / "again")
+    assert {p.name for p in again} >= {"sobol_indices.csv", "sobol_max_abs_contact_force.png"}
+    pd.testing.assert_frame_equal(pd.read_csv(tmp_path / "again" / "sobol_indices.csv"),
+                                  pd.read_csv(out / "sobol_indices.csv"))
+    plots = [back.plot_sensitivity("max_abs_contact_force", tmp_path / "sobol.png", method="sobol"),
+             back.plot_scatter("max_abs_contact_force", tmp_path / "scatter.png"),
+             back.plot_distributions(tmp_path / "dist.png", columns=["max_abs_contact_force"]),
+             back.plot_convergence(tmp_path / "conv.png", columns=["max_abs_contact_force"])]
+    for png in plots:
+        assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert back.plot_distributions(tmp_path / "mc.png").is_file()       # the study's [mc] columns
+    with pytest.raises(ArgumentError, match="not_a_column not in the summary"):
+        back.plot_convergence(tmp_path / "x.png", columns=["not_a_column"])
+    with pytest.raises(ArgumentError, match="one of first_order, sobol, morris"):
+        back.plot_sensitivity("max_abs_contact_force", tmp_path / "x.png", method="pce")
+    from tisolar.study.spec import StudyError
+    with pytest.raises(StudyError, match="has not run"):
+        Study.from_file(ROOT / "studies" / "sensitivity_clearance.toml", quick=True).write(tmp_path / "never")
 
 
 def test_time_wise_bands_are_accumulated_shard_by_shard(run_study):
