@@ -182,7 +182,8 @@ class Study:
     # -- files and plots ------------------------------------------------------------------------
     def write(self, out) -> list:
         """The study file's tables and plots of this result into the folder ``out`` (created if
-        need be), as ``tisolar ensemble`` writes them after its run; the files written."""
+        need be), as ``tisolar ensemble`` writes them after its run (a precision target's history
+        aside); the files written."""
         from pathlib import Path
 
         from .study.reductions import write_study_reductions
@@ -195,6 +196,7 @@ class Study:
         """Histogram and ECDF with its 95 % band of each of ``columns`` (default: the study's
         ``[mc]`` columns), the ``[mc.exceed]`` thresholds drawn; the PNG's path."""
         from .io.plotting import plot_distributions
+        self._pooled("distributions")
         return plot_distributions(self.summary, self._mc_columns(columns), path, thresholds=self.spec.mc.get("exceed"))
 
     def plot_convergence(self, path, columns: Sequence[str] | None = None):
@@ -203,6 +205,7 @@ class Study:
         from .io.plotting import plot_convergence
         from .io.units import axis_label
         from .study.statistics import convergence_table
+        self._pooled("convergence")
         columns = self._mc_columns(columns)
         table = convergence_table(self.summary, columns, exceed=self.spec.mc.get("exceed"))
         return plot_convergence(table, path, labels={c: axis_label(c) for c in columns})
@@ -225,9 +228,18 @@ class Study:
         """``output`` against each sampled input over the finished runs; the PNG's path."""
         from .io.plotting import plot_input_scatter
         from .io.units import axis_label
+        self._pooled("scatter")
         return plot_input_scatter(self._finished(), self._inputs(), output, path, output_label=axis_label(output))
 
     # -- helpers -------------------------------------------------------------------------------
+    def _pooled(self, what: str) -> None:
+        """A sample crossed with a grid has no pooled plot: it would mix the grid's own spread
+        into every member's distribution (the study file's reductions draw none either)."""
+        if self.spec.cells:
+            from .arguments import ArgumentError
+            raise ArgumentError(f"a sample crossed with a grid ({', '.join(self.spec.cells)}): no pooled {what} plot; "
+                                "statistics() gives each cell's, or plot one cell's members with tisolar.io.plotting")
+
     def _mc_columns(self, columns) -> list[str]:
         columns = list(columns or self.spec.mc.get("columns", []))
         if not columns:

@@ -108,6 +108,10 @@ def test_a_sample_crossed_with_a_grid_is_reduced_per_cell(run_study):
     ranks = pd.read_csv(out / "rank_correlations.csv")
     assert set(ranks["preload_angle"]) == {2.0, 2.3}
     assert not (out / "mc_distributions.png").exists()        # a pooled plot would mix the cells
+    from tisolar import Study
+    from tisolar.arguments import ArgumentError
+    with pytest.raises(ArgumentError, match="crossed with a grid \\(preload_angle\\): no pooled distributions"):
+        Study.load(out).plot_distributions(out / "pooled.png")
 
 
 def test_a_precision_target_stops_the_sample_where_the_interval_is_narrow_enough(tmp_path, capsys):
