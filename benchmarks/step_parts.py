@@ -69,22 +69,23 @@ def main(argv=None):
                 ig.controller.assemble(i, st.t[i], h * 0.5, s, s, 0)
             elif ti.static(which == "checks"):
                 ws.rhs[i, 1] = ws.rhs[i, 1] + ig.linear.rhs_finite(i)
+            elif ti.static(which == "forces"):
+                p = eng.model.par[i]
+                gw, d1, d2 = gauss_tables(p.elem_length)
+                xs = ti.Matrix([[st.q[i, node_base(c) + k] for c in range(ne)] for k in range(8)])
+                et = ti.Vector([ws.elem_load[i, c, 0] for c in range(ne)])
+                kt = ti.Vector([ws.elem_load[i, c, 1] for c in range(ne)])
+                ws.rhs[i, 1] = ancf_forces_lanes(xs, gw, d1, d2, p.ea, p.ei, et, kt).sum()
+            elif ti.static(which in ("copy", "resolve")):
+                for r in range(ns):
+                    ws.rhs[i, r] = saved[i, r]
+                if ti.static(which == "resolve"):
+                    ig.linear.resolve(i)
+            elif ti.static(which == "factorisation"):
+                ig.assembly.assemble(i, st.t[i], 1.0, h * 0.5, s, s, 1.0, MODE_STEP, 1)
+                ig.linear.factor(i)
+                ws.rhs[i, 1] = st.mat[i, 3, 3]
             acc += ws.rhs[i, 3] + ws.rhs[i, 1]
-        return acc
-
-    @ti.kernel
-    def forces(R: ti.i32) -> ti.f64:
-        acc = 0.0
-        ti.loop_config(serialize=True)
-        for rep in range(R):
-            i = rep % m
-            p = eng.model.par[i]
-            gw, d1, d2 = gauss_tables(p.elem_length)
-            xs = ti.Matrix([[st.q[i, node_base(c) + k] for c in range(ne)] for k in range(8)])
-            et = ti.Vector([ws.elem_load[i, c, 0] for c in range(ne)])
-            kt = ti.Vector([ws.elem_load[i, c, 1] for c in range(ne)])
-            f = ancf_forces_lanes(xs, gw, d1, d2, p.ea, p.ei, et, kt)
-            acc += f.sum()
         return acc
 
     @ti.kernel
@@ -96,43 +97,12 @@ def main(argv=None):
                 saved[i, r] = ws.rhs[i, r]
 
     @ti.kernel
-    def copy_only(R: ti.i32) -> ti.f64:
-        acc = 0.0
-        ti.loop_config(serialize=True)
-        for rep in range(R):
-            i = rep % m
-            for r in range(ns):
-                ws.rhs[i, r] = saved[i, r]
-            acc += ws.rhs[i, 3]
-        return acc
-
-    @ti.kernel
-    def resolve(R: ti.i32, by_inverses: ti.i32) -> ti.f64:
-        acc = 0.0
+    def use_inverses(by_inverses: ti.i32):
         for i in range(m):
             if by_inverses == 1:
                 ig.linear.invert_blocks(i)
             else:
                 st.factor_inverse_ready[i] = 0
-        ti.loop_config(serialize=True)
-        for rep in range(R):
-            i = rep % m
-            for r in range(ns):
-                ws.rhs[i, r] = saved[i, r]
-            ig.linear.resolve(i)
-            acc += ws.rhs[i, 3]
-        return acc
-
-    @ti.kernel
-    def factorisation(R: ti.i32) -> ti.f64:
-        acc = 0.0
-        ti.loop_config(serialize=True)
-        for rep in range(R):
-            i = rep % m
-            ig.assembly.assemble(i, st.t[i], 1.0, h * 0.5, s, s, 1.0, MODE_STEP, 1)
-            ig.linear.factor(i)
-            acc += st.mat[i, 3, 3]
-        return acc
 
     def best_ns(fn, *args, repeat=a.repeat):
         fn(10, *args)                                   # compile or load
@@ -146,16 +116,19 @@ def main(argv=None):
     print(f"{a.model} at t = {a.t} s, {m} instances in turn, one thread, data in cache: ns per call", flush=True)
     rows = [("residual-only assembly (a reused-matrix iteration's)", best_ns(part, "residual")),
             ("  the panel's part (Assembly.panel_residual)", best_ns(part, "panel")),
-            ("    its elastic forces alone (ancf_forces_lanes)", best_ns(forces)),
+            ("    its elastic forces alone (ancf_forces_lanes)", best_ns(part, "forces")),
             ("  the hinge: spring and latch", best_ns(part, "hinge")),
             ("  the joint: contact rows and constraint right-hand sides", best_ns(part, "joint")),
             ("  the controller and drive", best_ns(part, "controller")),
             ("the right-hand side's finiteness check", best_ns(part, "checks"))]
     prepare_factors()
-    copy = best_ns(copy_only)
-    rows += [("re-solve by substitution (less the rhs copy)", best_ns(resolve, 0) - copy),
-             ("re-solve by the block inverses (less the rhs copy)", best_ns(resolve, 1) - copy),
-             ("full assembly and factorisation", best_ns(factorisation, repeat=max(a.repeat // 10, 10)))]
+    copy = best_ns(part, "copy")
+    use_inverses(0)
+    by_substitution = best_ns(part, "resolve") - copy
+    use_inverses(1)
+    rows += [("re-solve by substitution (less the rhs copy)", by_substitution),
+             ("re-solve by the block inverses (less the rhs copy)", best_ns(part, "resolve") - copy),
+             ("full assembly and factorisation", best_ns(part, "factorisation", repeat=max(a.repeat // 10, 10)))]
     for name, v in rows:
         print(f"  {name:58s} {v:8.0f}", flush=True)
 
