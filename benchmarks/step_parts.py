@@ -3,15 +3,15 @@
 ``profile_step.py`` times each part over a batch of 1024 instances, whose matrices and
 states stream from memory; inside a step one instance's data stays in its core's caches
 between the parts, and the figures differ by up to 5× (the re-solve: 4.1 core-µs there,
-≈ 0.8 µs by the step's own time in docs/performance.md). This benchmark runs each part in **one
+≈ 0.9 µs when a step does it twice, docs/performance.md). This benchmark runs each part in **one
 thread, repeated over a few instances in turn** (16 by default, whose data together stay in a
 core's L2 cache; the instance changes at every repetition, so nothing is hoisted out of the
 loop): the cost of the part's arithmetic and its loads and stores from cache. Consecutive
 repetitions are independent, so the core overlaps them: these are throughputs, lower bounds
 of what a part costs inside a step, where each waits for the one before (docs/performance.md
-compares them with the step's own time). The instances are
-CJ-T-M members with clearances 0.1–0.4 mm, in contact 0.5 s into their manoeuvre (``--model``,
-``--t`` and ``--n`` change that).
+compares them with the step's own time). The instances are CJ-T-M members with clearances
+0.1–0.4 mm, 0.5 s into their manoeuvre, all 16 pins in contact there (``--model``, ``--t`` and
+``--n`` change that).
 
 Prints ns per call, the best of ``--rounds`` timed loops of ``--repeat`` calls.
 
