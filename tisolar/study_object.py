@@ -130,10 +130,11 @@ class Study:
         the study's ``[mc]`` columns), per cell where a sample is crossed with a grid."""
         from .study.reductions import _per_cell
         from .study.tables import mc_statistics
-        columns = self._mc_columns(columns)
+        s = self.summary
+        columns = self._mc_columns(columns, s)
         if self.spec.cells:
-            return _per_cell(self.summary, self.spec.cells, lambda m: mc_statistics(m, columns, exceed))
-        return mc_statistics(self.summary, columns, exceed)
+            return _per_cell(s, self.spec.cells, lambda m: mc_statistics(m, columns, exceed))
+        return mc_statistics(s, columns, exceed)
 
     def first_order(self, output: str, **options) -> pd.DataFrame:
         """First-order Sobol indices of ``output`` from the sample itself (EASI,
@@ -197,18 +198,16 @@ class Study:
         ``[mc]`` columns), the ``[mc.exceed]`` thresholds drawn; the PNG's path."""
         from .io.plotting import plot_distributions
         self._pooled("distributions")
-        return plot_distributions(self.summary, self._mc_columns(columns), path, thresholds=self.spec.mc.get("exceed"))
+        s = self.summary
+        return plot_distributions(s, self._mc_columns(columns, s), path, thresholds=self.spec.mc.get("exceed"))
 
     def plot_convergence(self, path, columns: Sequence[str] | None = None):
         """Each statistic's running estimate and 95 % interval against the members used: was
         n enough? (``columns`` as :meth:`plot_distributions`); the PNG's path."""
-        from .io.plotting import plot_convergence
-        from .io.units import axis_label
-        from .study.statistics import convergence_table
+        from .study.reductions import convergence_figure
         self._pooled("convergence")
-        columns = self._mc_columns(columns)
-        table = convergence_table(self.summary, columns, exceed=self.spec.mc.get("exceed"))
-        return plot_convergence(table, path, labels={c: axis_label(c) for c in columns})
+        s = self.summary
+        return convergence_figure(s, self._mc_columns(columns, s), self.spec.mc.get("exceed"), path)[1]
 
     def plot_sensitivity(self, output: str, path, *, method: str = "first_order", **options):
         """The indices of ``output`` by ``method`` — ``first_order`` (from the sample), ``sobol``
@@ -240,12 +239,13 @@ class Study:
             raise ArgumentError(f"a sample crossed with a grid ({', '.join(self.spec.cells)}): no pooled {what} plot; "
                                 "statistics() gives each cell's, or plot one cell's members with tisolar.io.plotting")
 
-    def _mc_columns(self, columns) -> list[str]:
+    def _mc_columns(self, columns, summary) -> list[str]:
+        """``columns``, or the study's ``[mc]`` columns, each checked to be in ``summary``."""
         columns = list(columns or self.spec.mc.get("columns", []))
         if not columns:
             from .arguments import ArgumentError
             raise ArgumentError("columns: give the summary columns (the study asks for no [mc] columns)")
-        missing = [c for c in columns if c not in self.summary.columns]
+        missing = [c for c in columns if c not in summary.columns]
         if missing:
             from .arguments import ArgumentError
             raise ArgumentError(f"columns: {', '.join(missing)} not in the summary")

@@ -154,12 +154,18 @@ def _with_floor(tab, floor: dict | None):
 
 def _convergence(s, cols, exceed, out: Path) -> list[Path]:
     """Every statistic's running estimate and interval with the sample count: was n enough?"""
+    tab, png = convergence_figure(s, cols, exceed, out / "mc_convergence.png")
+    return [write_csv(tab, out / "mc_convergence.csv"), png]
+
+
+def convergence_figure(s, cols, exceed, path: Path):
+    """The running estimates of ``cols``' statistics over the summary ``s`` (with ``exceed``'s
+    probabilities) and their plot at ``path``: (the table, the PNG's path)."""
     from ..io.plotting import plot_convergence
     from .statistics import convergence_table
     from ..io.units import axis_label
     tab = convergence_table(s, cols, exceed=exceed)
-    return [write_csv(tab, out / "mc_convergence.csv"),
-            plot_convergence(tab, out / "mc_convergence.png", labels={c: axis_label(c) for c in cols})]
+    return tab, plot_convergence(tab, path, labels={c: axis_label(c) for c in cols})
 
 
 def _rank_measures(s, inputs, outputs, out: Path) -> list[Path]:
