@@ -10,6 +10,7 @@ import pytest
 from tisolar.sim import backend
 
 backend.init("cpu", compile=os.environ.get("TISOLAR_COMPILE") or "fast")
+os.environ["TISOLAR_SERVER"] = "0"      # the tests' commands run here, not in a developer's `tisolar serve`
 
 
 @pytest.fixture

@@ -1,4 +1,4 @@
-"""Command line: ``tisolar run | validate | ensemble | life | paper | presets | params``."""
+"""Command line: ``tisolar run | validate | ensemble | life | paper | presets | params | serve``."""
 from __future__ import annotations
 
 import argparse
@@ -28,14 +28,9 @@ def parse_value(text: str):
         return False
     if low in ("none", "null"):
         return None
-    try:
-        return int(text)
-    except ValueError:
-        pass
-    try:
-        return float(text)
-    except ValueError:
-        pass
+    for number in (int, float):
+        with contextlib.suppress(ValueError):
+            return number(text)
     if looks_numeric(text):
         return evaluate(text)
     return text
@@ -352,6 +347,8 @@ def build_parser() -> argparse.ArgumentParser:
     pp.set_defaults(func=_cmd_paper)
     sub.add_parser("presets", help="list the models").set_defaults(func=_cmd_presets)
     sub.add_parser("params", help="list every parameter with default, unit and meaning").set_defaults(func=_cmd_params)
+    from .server import add_parser
+    add_parser(sub, fmt, _positive)
     return ap
 
 
@@ -363,6 +360,9 @@ def main(argv=None) -> int:
     from .io.outdir import OutDirError
     from .params import ParamError
     argv = list(argv) if argv is not None else sys.argv[1:]
+    from .server import forward
+    if (served := forward(argv)) is not None:       # in this environment's `tisolar serve`, where one runs
+        return served
     args = build_parser().parse_args(argv)
     if getattr(args, "quiet", False):
         # Taichi prints its banner on stdout when it is first imported

@@ -53,6 +53,10 @@ class EngineCache:
     def __init__(self):
         self._engines: dict[Dims, Engine] = {}
 
+    def built(self, dims: Dims) -> bool:
+        """Whether this process has built (and compiled or loaded the kernels of) ``dims``' engine."""
+        return dims in self._engines
+
     def get(self, dims: Dims) -> Engine:
         """The engine of ``dims``, built on first use."""
         eng = self._engines.get(dims)

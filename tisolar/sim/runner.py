@@ -109,8 +109,9 @@ def simulate(params: "InstanceParams | Sequence[InstanceParams] | pd.DataFrame",
             :func:`tisolar.life.mission.limit_curvature` brings it within the pin's curvature. The wear
             this run accumulates starts from zero and is reported apart from it.
     """
-    from .engine import capacity
+    from .engine import ENGINES, capacity
     from .limits import check_job, estimate_job
+    from .model import batch_dims
     params = _as_instances(params)
     from ..arguments import ArgumentError, real
     try:
@@ -130,7 +131,7 @@ def simulate(params: "InstanceParams | Sequence[InstanceParams] | pd.DataFrame",
                            output_count=len(OUTPUT_NAMES), clearance_fraction=clear), limits,
               what=f"a batch of {n} instances to t = {t_end:g} s")
     t0 = time.perf_counter()
-    if progress:
+    if progress and not ENGINES.built(batch_dims(params, cap)):
         from .backend import compile_mode, current_compile
         mode = current_compile() or compile_mode(work=n * t_end)
         cold = "1–4 minutes" if mode == "fast" else "2–10 minutes"

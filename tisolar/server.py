@@ -1,0 +1,385 @@
+"""A resident process that keeps the compiled kernels loaded, so that a command line's warm
+start costs its own work and not Taichi's (docs/performance.md, "Warm start").
+
+A new process spends ~15 s before its first step even when Taichi's offline cache holds every
+kernel: Taichi's front end must transform each kernel's Python AST again to compute the cache
+key, then load the kernel (docs/performance.md). ``tisolar serve`` pays that once: it starts
+Taichi, loads the kernels of the presets' mesh and waits on a Unix socket. While it runs, the
+simulating commands (``run``, ``validate``, ``ensemble``, ``life``, ``paper``) of the same
+environment are executed in it, one at a time, with the caller's working folder and environment;
+their output, exit code and Ctrl-C travel between the two processes. The same code and kernels
+run the job either way, so the files are those of a run in its own process (tested).
+
+The server is found by a key over what decides the compiled code and the results: the Python
+executable, tisolar's sources and every ``TISOLAR_*`` and ``TI_*`` variable but those named in
+:data:`_NOT_KEYED`. A caller whose key differs finds no server and runs in its own process, as
+does a job that asks for a compile mode (``--compile``, ``TISOLAR_COMPILE``) or an arch other
+than the server's, with one line saying so. ``TISOLAR_SERVER=0`` bypasses a running server.
+Unix only (``AF_UNIX``); the socket lives in a 0700 folder (``TISOLAR_SERVER_DIR``, default
+``~/.cache/tisolar/server``).
+
+This module imports only the standard library until the server starts Taichi: the caller's
+side costs a few milliseconds.
+"""
+from __future__ import annotations
+
+import contextlib
+import hashlib
+import io
+import json
+import os
+import socket
+import struct
+import sys
+import threading
+import time
+from pathlib import Path
+
+__all__ = ["FORWARDED", "add_parser", "forward", "socket_path", "serve"]
+
+USE_ENV, DIR_ENV = "TISOLAR_SERVER", "TISOLAR_SERVER_DIR"
+FORWARDED = ("run", "validate", "ensemble", "life", "paper")
+"""The commands a running server executes; the others are as quick in their own process."""
+_NOT_KEYED = {USE_ENV, DIR_ENV, "TISOLAR_COMPILE"}
+"""Variables outside the key: the compile mode is checked per job against the server's."""
+_HEADER = struct.Struct("!cI")
+_BUSY_NOTICE_S = 1.0
+
+
+# ------------------------------------------------------------------ frames
+def _send(conn, kind: bytes, payload: bytes = b"") -> None:
+    conn.sendall(_HEADER.pack(kind, len(payload)) + payload)
+
+
+def _recv_exact(conn, n: int) -> bytes | None:
+    buf = b""
+    while len(buf) < n:
+        part = conn.recv(n - len(buf))
+        if not part:
+            return None
+        buf += part
+    return buf
+
+
+def _recv(conn):
+    """The next frame as (kind, payload), or None when the other side has gone."""
+    head = _recv_exact(conn, _HEADER.size)
+    if head is None:
+        return None
+    kind, n = _HEADER.unpack(head)
+    body = _recv_exact(conn, n) if n else b""
+    return None if body is None else (kind, body)
+
+
+# ------------------------------------------------------------------ where
+def _key() -> str:
+    from .sim.kernel_cache import _source_digest
+    h = hashlib.sha256()
+    h.update(sys.executable.encode())
+    h.update(_source_digest().encode())
+    for k in sorted(os.environ):
+        if (k.startswith("TISOLAR_") or k.startswith("TI_")) and k not in _NOT_KEYED:
+            h.update(f"{k}={os.environ[k]}\0".encode())
+    return h.hexdigest()[:16]
+
+
+def socket_path() -> Path:
+    """The socket of this environment's server (it may not be running)."""
+    folder = Path(os.environ.get(DIR_ENV) or Path.home() / ".cache" / "tisolar" / "server")
+    return folder / f"{_key()}.sock"
+
+
+def _connect(path: Path):
+    """A connection to the server at ``path``, or None (a stale socket is removed)."""
+    if not path.exists():
+        return None
+    conn = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+    try:
+        conn.connect(str(path))
+    except ConnectionRefusedError:
+        conn.close()
+        with contextlib.suppress(OSError):
+            path.unlink()                   # a server that died without removing it
+        return None
+    except OSError:
+        conn.close()
+        return None
+    return conn
+
+
+# ------------------------------------------------------------------ the caller's side
+def forward(argv: list[str]) -> int | None:
+    """Run ``argv`` in this environment's server: its exit code, or None where no server serves
+    it (none running, another key, ``TISOLAR_SERVER=0``, not a simulating command, another
+    compile mode or arch) and the command runs in this process."""
+    if (os.environ.get(USE_ENV, "").strip() == "0" or not hasattr(socket, "AF_UNIX") or not argv
+            or argv[0] not in FORWARDED or {"-h", "--help"} & set(argv)):
+        return None
+    conn = _connect(socket_path())
+    if conn is None:
+        return None
+    with conn:
+        job = {"argv": list(argv), "cwd": os.getcwd(), "env": dict(os.environ)}
+        _send(conn, b"j", json.dumps(job).encode())
+        conn.settimeout(_BUSY_NOTICE_S)
+        try:
+            frame = _recv(conn)
+        except socket.timeout:
+            print("tisolar: the server is busy with another job; waiting "
+                  f"({USE_ENV}=0 runs this one here instead)", file=sys.stderr, flush=True)
+            conn.settimeout(None)
+            frame = _recv(conn)
+        conn.settimeout(None)
+        if frame is not None and frame[0] == b"r":
+            print(f"tisolar: {frame[1].decode()}; running here", file=sys.stderr, flush=True)
+            return None
+        interrupted = False
+        while frame is not None:
+            kind, body = frame
+            if kind == b"o":
+                sys.stdout.write(body.decode())
+                sys.stdout.flush()
+            elif kind == b"e":
+                sys.stderr.write(body.decode())
+                sys.stderr.flush()
+            elif kind == b"x":
+                return int(body.decode())
+            try:
+                frame = _recv(conn)
+            except KeyboardInterrupt:
+                if interrupted:
+                    return 130
+                interrupted = True
+                with contextlib.suppress(OSError):
+                    _send(conn, b"i")       # the job ends as on Ctrl-C in its own process
+                frame = (b"", b"")
+        print("error: the tisolar server ended during the job (its own terminal says why); "
+              f"run the command again ({USE_ENV}=0 runs it here)", file=sys.stderr)
+        return 1
+
+
+# ------------------------------------------------------------------ the server's side
+class _Stream(io.TextIOBase):
+    """A job's stdout or stderr, sent to the caller as frames."""
+
+    def __init__(self, conn, kind: bytes):
+        self.conn, self.kind = conn, kind
+
+    def writable(self) -> bool:
+        return True
+
+    def write(self, text: str) -> int:
+        if text:
+            try:
+                _send(self.conn, self.kind, text.encode())
+            except OSError:
+                raise BrokenPipeError("the caller has gone") from None
+        return len(text)
+
+
+def _refusal(argv: list[str], env: dict, mode: str) -> str | None:
+    """Why the server does not run this job, or None."""
+    def option(name):
+        for k, a in enumerate(argv):
+            if a == name and k + 1 < len(argv):
+                return argv[k + 1]
+            if a.startswith(name + "="):
+                return a.split("=", 1)[1]
+        return None
+    want = option("--compile") or env.get("TISOLAR_COMPILE", "").strip() or "auto"
+    if want not in ("auto", mode):
+        return f"the server runs {mode}-mode kernels and this job asks for {want}"
+    arch = option("--arch")
+    if arch not in (None, "cpu"):
+        return f"the server runs on the cpu arch and this job asks for {arch}"
+    return None
+
+
+class _Job:
+    """One job in the server's main thread, with a watcher that turns the caller's Ctrl-C (or
+    its disappearance) into a KeyboardInterrupt in the job."""
+
+    def __init__(self, conn):
+        self.conn, self.lock, self.running = conn, threading.Lock(), False
+
+    def _watch(self) -> None:
+        import _thread
+        while True:
+            try:
+                frame = _recv(self.conn)
+            except OSError:
+                frame = None
+            with self.lock:
+                if not self.running:
+                    return
+                if frame is None or frame[0] == b"i":
+                    _thread.interrupt_main()
+                    return
+
+    def run(self, job: dict) -> int:
+        from .cli import main
+        saved_env, saved_cwd = dict(os.environ), os.getcwd()
+        out, err = _Stream(self.conn, b"o"), _Stream(self.conn, b"e")
+        watcher = threading.Thread(target=self._watch, daemon=True)
+        try:
+            os.environ.clear()
+            os.environ.update(job["env"])
+            os.environ[USE_ENV] = "0"               # the job's own `main` must not call the server
+            os.chdir(job["cwd"])
+            with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+                with self.lock:
+                    self.running = True
+                watcher.start()
+                try:
+                    code = main(job["argv"])
+                except SystemExit as e:             # argparse: a bad option, --help
+                    code = e.code if isinstance(e.code, int) else (0 if e.code is None else 2)
+                except BrokenPipeError:
+                    code = 130
+                except Exception:                   # a defect: the caller gets the traceback
+                    import traceback
+                    traceback.print_exc()
+                    code = 1
+                finally:
+                    with self.lock:
+                        self.running = False
+        finally:
+            os.environ.clear()
+            os.environ.update(saved_env)
+            os.chdir(saved_cwd)
+        return int(code)
+
+
+def _prewarm() -> float:
+    """Load (or compile) the kernels of the presets' mesh: [s]."""
+    from .params import preset
+    from .sim.runner import simulate
+    t0 = time.perf_counter()
+    simulate(preset("III"), t_end=0.01, output_dt=0.01, progress=False)
+    return time.perf_counter() - t0
+
+
+def serve(*, compile: str | None = None, idle_minutes: float = 60.0, prewarm: bool = True) -> int:
+    """Run the server in this process until it is stopped, interrupted or idle for
+    ``idle_minutes``; Taichi on the cpu arch in the compile mode ``compile`` (default:
+    ``TISOLAR_COMPILE``; ``auto`` is ``fast`` here, as for a short run)."""
+    if not hasattr(socket, "AF_UNIX"):
+        print("error: tisolar serve needs Unix sockets (AF_UNIX), which this platform lacks", file=sys.stderr)
+        return 2
+    from .faults import Terminated
+    from .sim import backend
+    path = socket_path()
+    probe = _connect(path)
+    if probe is not None:
+        probe.close()
+        print(f"error: a tisolar server already serves this environment at {path}; "
+              "`tisolar serve --stop` stops it", file=sys.stderr)
+        return 2
+    mode = backend.compile_mode(compile)
+    mode = "fast" if mode == "auto" else mode
+    backend.init("cpu", compile=mode)
+    loaded = _prewarm() if prewarm else 0.0
+    path.parent.mkdir(parents=True, exist_ok=True, mode=0o700)
+    with contextlib.suppress(OSError):
+        path.unlink()
+    listener = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+    listener.bind(str(path))
+    listener.listen(16)
+    listener.settimeout(idle_minutes * 60.0)
+    print(f"tisolar server ready: {mode}-mode kernels loaded in {loaded:.1f} s, pid {os.getpid()}, "
+          f"{path}; it stops after {idle_minutes:g} min idle or on `tisolar serve --stop`", flush=True)
+    jobs = 0
+    try:
+        while True:
+            try:
+                conn, _ = listener.accept()
+            except socket.timeout:
+                print(f"tisolar server: idle for {idle_minutes:g} min; stopping", flush=True)
+                break
+            with conn:
+                conn.settimeout(None)
+                frame = _recv(conn)
+                if frame is None or frame[0] != b"j":
+                    continue
+                job = json.loads(frame[1].decode())
+                if job.get("stop"):
+                    _send(conn, b"x", b"0")
+                    print("tisolar server: stopped on request", flush=True)
+                    break
+                why = _refusal(job["argv"], job["env"], mode)
+                if why is not None:
+                    _send(conn, b"r", why.encode())
+                    continue
+                _send(conn, b"a")
+                t0 = time.perf_counter()
+                try:
+                    code = _Job(conn).run(job)
+                except KeyboardInterrupt:           # the caller's Ctrl-C, arrived as the job ended
+                    code = 130
+                jobs += 1
+                print(f"tisolar server: job {jobs} `{' '.join(job['argv'])}` in {job['cwd']}: "
+                      f"exit {code}, {time.perf_counter() - t0:.1f} s", flush=True)
+                with contextlib.suppress(OSError):
+                    _send(conn, b"x", str(code).encode())
+                if code == 143:                     # SIGTERM was meant for the server
+                    raise Terminated()
+    except KeyboardInterrupt as e:
+        how = "terminated (SIGTERM)" if isinstance(e, Terminated) else "interrupted"
+        print(f"tisolar server: {how}; stopping", flush=True)
+    finally:
+        listener.close()
+        with contextlib.suppress(OSError):
+            path.unlink()
+    return 0
+
+
+def stop(*, every: bool = False) -> int:
+    """Stop this environment's server (``every``: every server in the folder, those of other
+    sources or environments too): 0, or 1 where none runs."""
+    here = socket_path()
+    paths = sorted(here.parent.glob("*.sock")) if every else [here]
+    stopped = 0
+    for path in paths:
+        conn = _connect(path)
+        if conn is None:
+            continue
+        with conn:
+            _send(conn, b"j", json.dumps({"stop": True}).encode())
+            frame = _recv(conn)
+        stopped += bool(frame and frame[0] == b"x")
+        print(f"stopped the tisolar server at {path}")
+    if not stopped:
+        others = [] if every else [p for p in here.parent.glob("*.sock") if p != here]
+        print("no tisolar server runs for this environment"
+              + (f" ({len(others)} of other sources or environments in {here.parent}: "
+                 "`tisolar serve --stop --all`)" if others else ""), file=sys.stderr)
+    return 0 if stopped else 1
+
+
+def _command(args) -> int:
+    if args.stop:
+        return stop(every=args.all)
+    if args.status:
+        path = socket_path()
+        conn = _connect(path)
+        if conn is not None:
+            conn.close()
+        print(f"a tisolar server serves this environment at {path}" if conn is not None
+              else "no tisolar server runs for this environment")
+        return 0 if conn is not None else 1
+    return serve(compile=args.compile, idle_minutes=args.idle_minutes)
+
+
+def add_parser(sub, fmt, positive) -> None:
+    """The ``serve`` command of :func:`tisolar.cli.build_parser`."""
+    sv = sub.add_parser("serve", formatter_class=fmt,
+                        help="keep the compiled kernels loaded in a resident process, which later `run`, "
+                             "`ensemble`, `validate`, `life` and `paper` commands of this environment run in")
+    sv.add_argument("--compile", default=None, choices=("auto", "fast", "optimized"),
+                    help="the server's kernels (default: TISOLAR_COMPILE; auto is fast here)")
+    sv.add_argument("--idle-minutes", type=positive, default=60.0, help="stop after this long without a job")
+    sv.add_argument("--stop", action="store_true", help="stop this environment's server")
+    sv.add_argument("--all", action="store_true", help="with --stop: every server in the folder (other "
+                    "sources or environments too)")
+    sv.add_argument("--status", action="store_true", help="say whether a server serves this environment")
+    sv.set_defaults(func=_command)
