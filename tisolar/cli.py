@@ -348,7 +348,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub.add_parser("presets", help="list the models").set_defaults(func=_cmd_presets)
     sub.add_parser("params", help="list every parameter with default, unit and meaning").set_defaults(func=_cmd_params)
     from .server import add_parser
-    add_parser(sub, fmt, _positive)
+    add_parser(sub, fmt, _positive, main)
     return ap
 
 

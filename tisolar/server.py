@@ -128,7 +128,12 @@ def forward(argv: list[str]) -> int | None:
             print("tisolar: the server is busy with another job; waiting "
                   f"({USE_ENV}=0 runs this one here instead)", file=sys.stderr, flush=True)
             conn.settimeout(None)
-            frame = _recv(conn)
+            try:
+                frame = _recv(conn)
+            except KeyboardInterrupt:       # the server ends the job at once: its caller has gone
+                print("\nerror: interrupted (Ctrl-C) while waiting for the server; nothing was run",
+                      file=sys.stderr)
+                return 130
         conn.settimeout(None)
         if frame is not None and frame[0] == b"r":
             print(f"tisolar: {frame[1].decode()}; running here", file=sys.stderr, flush=True)
@@ -199,8 +204,8 @@ class _Job:
     """One job in the server's main thread, with a watcher that turns the caller's Ctrl-C (or
     its disappearance) into a KeyboardInterrupt in the job."""
 
-    def __init__(self, conn):
-        self.conn, self.lock, self.running = conn, threading.Lock(), False
+    def __init__(self, conn, run):
+        self.conn, self.run_argv, self.lock, self.running = conn, run, threading.Lock(), False
 
     def _watch(self) -> None:
         import _thread
@@ -217,7 +222,6 @@ class _Job:
                     return
 
     def run(self, job: dict) -> int:
-        from .cli import main
         saved_env, saved_cwd = dict(os.environ), os.getcwd()
         out, err = _Stream(self.conn, b"o"), _Stream(self.conn, b"e")
         watcher = threading.Thread(target=self._watch, daemon=True)
@@ -231,7 +235,7 @@ class _Job:
                     self.running = True
                 watcher.start()
                 try:
-                    code = main(job["argv"])
+                    code = self.run_argv(job["argv"])
                 except SystemExit as e:             # argparse: a bad option, --help
                     code = e.code if isinstance(e.code, int) else (0 if e.code is None else 2)
                 except BrokenPipeError:
@@ -259,10 +263,12 @@ def _prewarm() -> float:
     return time.perf_counter() - t0
 
 
-def serve(*, compile: str | None = None, idle_minutes: float = 60.0, prewarm: bool = True) -> int:
+def serve(run, *, compile: str | None = None, idle_minutes: float = 60.0, prewarm: bool = True) -> int:
     """Run the server in this process until it is stopped, interrupted or idle for
     ``idle_minutes``; Taichi on the cpu arch in the compile mode ``compile`` (default:
-    ``TISOLAR_COMPILE``; ``auto`` is ``fast`` here, as for a short run)."""
+    ``TISOLAR_COMPILE``; ``auto`` is ``fast`` here, as for a short run). ``run(argv) -> int``
+    runs a job's command line (:func:`tisolar.cli.main`, handed in: the command line imports
+    this module)."""
     if not hasattr(socket, "AF_UNIX"):
         print("error: tisolar serve needs Unix sockets (AF_UNIX), which this platform lacks", file=sys.stderr)
         return 2
@@ -313,7 +319,7 @@ def serve(*, compile: str | None = None, idle_minutes: float = 60.0, prewarm: bo
                 _send(conn, b"a")
                 t0 = time.perf_counter()
                 try:
-                    code = _Job(conn).run(job)
+                    code = _Job(conn, run).run(job)
                 except KeyboardInterrupt:           # the caller's Ctrl-C, arrived as the job ended
                     code = 130
                 jobs += 1
@@ -356,7 +362,7 @@ def stop(*, every: bool = False) -> int:
     return 0 if stopped else 1
 
 
-def _command(args) -> int:
+def _command(args, run) -> int:
     if args.stop:
         return stop(every=args.all)
     if args.status:
@@ -367,19 +373,20 @@ def _command(args) -> int:
         print(f"a tisolar server serves this environment at {path}" if conn is not None
               else "no tisolar server runs for this environment")
         return 0 if conn is not None else 1
-    return serve(compile=args.compile, idle_minutes=args.idle_minutes)
+    return serve(run, compile=args.compile, idle_minutes=args.idle_minutes)
 
 
-def add_parser(sub, fmt, positive) -> None:
-    """The ``serve`` command of :func:`tisolar.cli.build_parser`."""
+def add_parser(sub, fmt, positive, run) -> None:
+    """The ``serve`` command of :func:`tisolar.cli.build_parser`; ``run`` runs a job's command line."""
     sv = sub.add_parser("serve", formatter_class=fmt,
                         help="keep the compiled kernels loaded in a resident process, which later `run`, "
                              "`ensemble`, `validate`, `life` and `paper` commands of this environment run in")
     sv.add_argument("--compile", default=None, choices=("auto", "fast", "optimized"),
-                    help="the server's kernels (default: TISOLAR_COMPILE; auto is fast here)")
+                    help="the server's kernels (default: TISOLAR_COMPILE; auto is fast here); the jobs that "
+                         "leave it to auto run on them, so long studies want optimized")
     sv.add_argument("--idle-minutes", type=positive, default=60.0, help="stop after this long without a job")
     sv.add_argument("--stop", action="store_true", help="stop this environment's server")
     sv.add_argument("--all", action="store_true", help="with --stop: every server in the folder (other "
                     "sources or environments too)")
     sv.add_argument("--status", action="store_true", help="say whether a server serves this environment")
-    sv.set_defaults(func=_command)
+    sv.set_defaults(func=lambda args: _command(args, run))

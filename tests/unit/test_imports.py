@@ -143,7 +143,7 @@ def test_the_wing_check_sees_an_upward_import():
 
 def test_no_flat_module_is_left_outside_a_wing():
     """The package's top holds the faces and shared leaves only; the rest lives in a wing."""
-    faces = {"__init__", "_version", "arguments", "channels", "constants", "expr", "cli", "loading", "studyfile",
+    faces = {"__init__", "_version", "arguments", "channels", "constants", "expr", "cli", "server", "loading", "studyfile",
              "study_object", "faults", "paper"}
     flat = sorted(p.stem for p in PKG.glob("*.py") if p.stem not in faces)
     assert not flat, f"modules outside a wing: {flat}"
