@@ -119,48 +119,58 @@ def forward(argv: list[str]) -> int | None:
     if conn is None:
         return None
     with conn:
-        job = {"argv": list(argv), "cwd": os.getcwd(), "env": dict(os.environ)}
-        _send(conn, b"j", json.dumps(job).encode())
-        conn.settimeout(_BUSY_NOTICE_S)
+        try:
+            return _follow(conn, argv)
+        except BrokenPipeError:             # `tisolar … | head`: the reader has gone; end the job
+            with contextlib.suppress(OSError):
+                _send(conn, b"i")
+            with contextlib.suppress(OSError):
+                sys.stdout = open(os.devnull, "w")
+            return 0
+
+
+def _follow(conn, argv: list[str]) -> int | None:
+    """Send the job, then show its output as it comes: the exit code, or None if refused."""
+    _send(conn, b"j", json.dumps({"argv": list(argv), "cwd": os.getcwd(), "env": dict(os.environ)}).encode())
+    conn.settimeout(_BUSY_NOTICE_S)
+    try:
         try:
             frame = _recv(conn)
         except socket.timeout:
             print("tisolar: the server is busy with another job; waiting "
                   f"({USE_ENV}=0 runs this one here instead)", file=sys.stderr, flush=True)
             conn.settimeout(None)
-            try:
-                frame = _recv(conn)
-            except KeyboardInterrupt:       # the server ends the job at once: its caller has gone
-                print("\nerror: interrupted (Ctrl-C) while waiting for the server; nothing was run",
-                      file=sys.stderr)
+            frame = _recv(conn)
+    except KeyboardInterrupt:               # the server ends the job at once: its caller has gone
+        print("\nerror: interrupted (Ctrl-C) before the server began the job; nothing was run", file=sys.stderr)
+        return 130
+    conn.settimeout(None)
+    if frame is not None and frame[0] == b"r":
+        print(f"tisolar: {frame[1].decode()}; running here", file=sys.stderr, flush=True)
+        return None
+    interrupted = False
+    while frame is not None:
+        kind, body = frame
+        if kind == b"o":
+            sys.stdout.write(body.decode())
+            sys.stdout.flush()
+        elif kind == b"e":
+            sys.stderr.write(body.decode())
+            sys.stderr.flush()
+        elif kind == b"x":
+            return int(body.decode())
+        try:
+            frame = _recv(conn)
+        except KeyboardInterrupt:
+            if interrupted:
                 return 130
-        conn.settimeout(None)
-        if frame is not None and frame[0] == b"r":
-            print(f"tisolar: {frame[1].decode()}; running here", file=sys.stderr, flush=True)
-            return None
-        interrupted = False
-        while frame is not None:
-            kind, body = frame
-            if kind == b"o":
-                sys.stdout.write(body.decode())
-                sys.stdout.flush()
-            elif kind == b"e":
-                sys.stderr.write(body.decode())
-                sys.stderr.flush()
-            elif kind == b"x":
-                return int(body.decode())
-            try:
-                frame = _recv(conn)
-            except KeyboardInterrupt:
-                if interrupted:
-                    return 130
-                interrupted = True
-                with contextlib.suppress(OSError):
-                    _send(conn, b"i")       # the job ends as on Ctrl-C in its own process
-                frame = (b"", b"")
-        print("error: the tisolar server ended during the job (its own terminal says why); "
-              f"run the command again ({USE_ENV}=0 runs it here)", file=sys.stderr)
-        return 1
+            interrupted = True
+            with contextlib.suppress(OSError):
+                _send(conn, b"i")           # the job ends as on Ctrl-C in its own process
+            frame = (b"", b"")
+    print("error: the tisolar server ended during the job (its own terminal says why); "
+          f"run the command again ({USE_ENV}=0 runs it here)", file=sys.stderr)
+    return 1
 
 
 # ------------------------------------------------------------------ the server's side
