@@ -291,6 +291,10 @@ def serve(run, *, compile: str | None = None, idle_minutes: float = 60.0, prewar
         print(f"error: a tisolar server already serves this environment at {path}; "
               "`tisolar serve --stop` stops it", file=sys.stderr)
         return 2
+    import signal
+    # the watcher ends a job by a simulated SIGINT, which does nothing where SIGINT is ignored
+    # (a server started from a background shell inherits that)
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     mode = backend.compile_mode(compile)
     mode = "fast" if mode == "auto" else mode
     backend.init("cpu", compile=mode)
