@@ -110,7 +110,8 @@ class LinearSystem(Part):
         The structured solver leaves its factors in mat[i] (see GeneralizedAlpha.newton_step)."""
         bad = self.factor(i)
         if bad == 0 and self.model.par[i].integrator_linear_solver == LinearSolver.STRUCTURED:
-            self.resolve(i)
+            # fresh factors have no block inverses yet (factor() resets them): substitution
+            bordered_tridiagonal_resolve(self.state.mat, self.ws.rhs, self.state.pivots, i, self.n_elem, self.nq)
         return bad
 
     @ti.func
