@@ -341,6 +341,8 @@ def serve(run, *, compile: str | None = None, idle_minutes: float = 60.0, prewar
                       f"exit {code}, {time.perf_counter() - t0:.1f} s", flush=True)
                 with contextlib.suppress(OSError):
                     _send(conn, b"x", str(code).encode())
+                with contextlib.suppress(OSError):
+                    conn.shutdown(socket.SHUT_RDWR)     # wakes the job's watcher, blocked in recv
                 if code == 143:                     # SIGTERM was meant for the server
                     raise Terminated()
     except KeyboardInterrupt as e:
