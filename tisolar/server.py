@@ -121,6 +121,9 @@ def forward(argv: list[str]) -> int | None:
     with conn:
         try:
             return _follow(conn, argv)
+        except KeyboardInterrupt:           # before the job was sent, or a second Ctrl-C's
+            print("\nerror: interrupted (Ctrl-C)", file=sys.stderr)
+            return 130
         except BrokenPipeError:             # `tisolar … | head`: the reader has gone; end the job
             with contextlib.suppress(OSError):
                 _send(conn, b"i")
@@ -150,16 +153,16 @@ def _follow(conn, argv: list[str]) -> int | None:
         return None
     interrupted = False
     while frame is not None:
-        kind, body = frame
-        if kind == b"o":
-            sys.stdout.write(body.decode())
-            sys.stdout.flush()
-        elif kind == b"e":
-            sys.stderr.write(body.decode())
-            sys.stderr.flush()
-        elif kind == b"x":
-            return int(body.decode())
-        try:
+        try:                                # Ctrl-C may come while a frame is shown or awaited
+            kind, body = frame
+            if kind == b"o":
+                sys.stdout.write(body.decode())
+                sys.stdout.flush()
+            elif kind == b"e":
+                sys.stderr.write(body.decode())
+                sys.stderr.flush()
+            elif kind == b"x":
+                return int(body.decode())
             frame = _recv(conn)
         except KeyboardInterrupt:
             if interrupted:
