@@ -83,10 +83,13 @@ def _key() -> str:
     return h.hexdigest()[:16]
 
 
+def _folder() -> Path:
+    return Path(os.environ.get(DIR_ENV) or Path.home() / ".cache" / "tisolar" / "server")
+
+
 def socket_path() -> Path:
     """The socket of this environment's server (it may not be running)."""
-    folder = Path(os.environ.get(DIR_ENV) or Path.home() / ".cache" / "tisolar" / "server")
-    return folder / f"{_key()}.sock"
+    return _folder() / f"{_key()}.sock"
 
 
 def _connect(path: Path):
@@ -114,6 +117,8 @@ def forward(argv: list[str]) -> int | None:
     compile mode or arch) and the command runs in this process."""
     if (os.environ.get(USE_ENV, "").strip() == "0" or not hasattr(socket, "AF_UNIX") or not argv
             or argv[0] not in FORWARDED or {"-h", "--help"} & set(argv)):
+        return None
+    if not any(_folder().glob("*.sock")):   # no server at all: the key (0.1 s of imports) is not needed
         return None
     conn = _connect(socket_path())
     if conn is None:
