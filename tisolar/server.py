@@ -1,25 +1,18 @@
 """A resident process that keeps the compiled kernels loaded, so that a command line's warm
-start costs its own work and not Taichi's (docs/performance.md, "Warm start").
+start costs its own work and not Taichi's (docs/performance.md, "Warm start": why, the key, the
+measurements).
 
-A new process spends ~15 s before its first step even when Taichi's offline cache holds every
-kernel: Taichi's front end must transform each kernel's Python AST again to compute the cache
-key, then load the kernel (docs/performance.md). ``tisolar serve`` pays that once: it starts
-Taichi, loads the kernels of the presets' mesh and waits on a Unix socket. While it runs, the
-simulating commands (``run``, ``validate``, ``ensemble``, ``life``, ``paper``) of the same
-environment are executed in it, one at a time, with the caller's working folder and environment;
-their output, exit code and Ctrl-C travel between the two processes. The same code and kernels
-run the job either way, so the files are those of a run in its own process (tested).
+``tisolar serve`` starts Taichi, loads the kernels of the presets' mesh and waits on a Unix
+socket. While it runs, the simulating commands (:data:`FORWARDED`) of the same environment run in
+it, one at a time, in the caller's folder and environment; their output, exit code and Ctrl-C
+travel between the two processes, and the files are those of a run in its own process (tested).
+It is found by a key over the Python executable, tisolar's sources and every ``TISOLAR_*`` and
+``TI_*`` variable but :data:`_NOT_KEYED`; a job asking for another compile mode or arch runs in
+its own process. ``TISOLAR_SERVER=0`` bypasses a server. Unix only; the socket lives in a 0700
+folder (``TISOLAR_SERVER_DIR``, default ``~/.cache/tisolar/server``).
 
-The server is found by a key over what decides the compiled code and the results: the Python
-executable, tisolar's sources and every ``TISOLAR_*`` and ``TI_*`` variable but those named in
-:data:`_NOT_KEYED`. A caller whose key differs finds no server and runs in its own process, as
-does a job that asks for a compile mode (``--compile``, ``TISOLAR_COMPILE``) or an arch other
-than the server's, with one line saying so. ``TISOLAR_SERVER=0`` bypasses a running server.
-Unix only (``AF_UNIX``); the socket lives in a 0700 folder (``TISOLAR_SERVER_DIR``, default
-``~/.cache/tisolar/server``).
-
-This module imports only the standard library until the server starts Taichi: the caller's
-side costs a few milliseconds.
+Only the standard library is imported until the server starts Taichi: where no server runs, the
+caller's side costs a glance into the socket folder; where one does, ≈ 0.15 s for the key.
 """
 from __future__ import annotations
 
@@ -293,11 +286,7 @@ def serve(run, *, compile: str | None = None, idle_minutes: float = 60.0, prewar
     from .faults import Terminated
     from .sim import backend
     path = socket_path()
-    probe = _connect(path)
-    if probe is not None:
-        probe.close()
-        print(f"error: a tisolar server already serves this environment at {path}; "
-              "`tisolar serve --stop` stops it", file=sys.stderr)
+    if _serving(path):
         return 2
     import signal
     # the watcher ends a job by a simulated SIGINT, which does nothing where SIGINT is ignored
@@ -307,9 +296,9 @@ def serve(run, *, compile: str | None = None, idle_minutes: float = 60.0, prewar
     mode = "fast" if mode == "auto" else mode
     backend.init("cpu", compile=mode)
     loaded = _prewarm() if prewarm else 0.0
+    if _serving(path):                      # another one started while this one loaded
+        return 2
     path.parent.mkdir(parents=True, exist_ok=True, mode=0o700)
-    with contextlib.suppress(OSError):
-        path.unlink()
     listener = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
     listener.bind(str(path))
     listener.listen(16)
@@ -347,9 +336,8 @@ def serve(run, *, compile: str | None = None, idle_minutes: float = 60.0, prewar
                 jobs += 1
                 print(f"tisolar server: job {jobs} `{' '.join(job['argv'])}` in {job['cwd']}: "
                       f"exit {code}, {time.perf_counter() - t0:.1f} s", flush=True)
-                with contextlib.suppress(OSError):
+                with contextlib.suppress(OSError):      # (a send that fails: the caller, gone, woke it)
                     _send(conn, b"x", str(code).encode())
-                with contextlib.suppress(OSError):
                     conn.shutdown(socket.SHUT_RDWR)     # wakes the job's watcher, blocked in recv
                 if code == 143:                     # SIGTERM was meant for the server
                     raise Terminated()
@@ -361,6 +349,18 @@ def serve(run, *, compile: str | None = None, idle_minutes: float = 60.0, prewar
         with contextlib.suppress(OSError):
             path.unlink()
     return 0
+
+
+def _serving(path: Path) -> bool:
+    """Whether a server answers at ``path`` (then says so, for ``serve`` to refuse); a stale
+    socket there is removed."""
+    probe = _connect(path)
+    if probe is None:
+        return False
+    probe.close()
+    print(f"error: a tisolar server already serves this environment at {path}; "
+          "`tisolar serve --stop` stops it", file=sys.stderr)
+    return True
 
 
 def stop(*, every: bool = False) -> int:
@@ -376,8 +376,11 @@ def stop(*, every: bool = False) -> int:
         with conn:
             _send(conn, b"j", json.dumps({"stop": True}).encode())
             frame = _recv(conn)
-        stopped += bool(frame and frame[0] == b"x")
-        print(f"stopped the tisolar server at {path}")
+        if frame and frame[0] == b"x":
+            stopped += 1
+            print(f"stopped the tisolar server at {path}")
+        else:
+            print(f"the tisolar server at {path} did not answer the stop", file=sys.stderr)
     if not stopped:
         others = [] if every else [p for p in here.parent.glob("*.sock") if p != here]
         print("no tisolar server runs for this environment"
@@ -405,7 +408,8 @@ def add_parser(sub, fmt, positive, run) -> None:
     sv = sub.add_parser("serve", formatter_class=fmt,
                         help="keep the compiled kernels loaded in a resident process, which later `run`, "
                              "`ensemble`, `validate`, `life` and `paper` commands of this environment run in")
-    sv.add_argument("--compile", default=None, choices=("auto", "fast", "optimized"),
+    from .sim.backend import COMPILE_MODES
+    sv.add_argument("--compile", default=None, choices=COMPILE_MODES,
                     help="the server's kernels (default: TISOLAR_COMPILE; auto is fast here); the jobs that "
                          "leave it to auto run on them, so long studies want optimized")
     sv.add_argument("--idle-minutes", type=positive, default=60.0, help="stop after this long without a job")
