@@ -22,7 +22,7 @@ with h/2; below ``dt_min`` the instance is marked FAILED with a reason and the b
 import numpy as np
 import taichi as ti
 
-from .taichi_workarounds import instance_spread
+from .taichi_workarounds import worker_slots
 from .dims import Dims
 from .enums import FailReason, JointKind, NewtonStop, Status, ThermalMode
 from .model import Model
@@ -260,20 +260,22 @@ class GeneralizedAlpha:
             self.thermal.restore_start(i)
 
     @ti.kernel
-    def _advance(self, n_active: ti.i32, times: ti.types.ndarray(dtype=ti.f64, ndim=1), spread: ti.i32,
-                 recording: ti.i32, frame: ti.types.ndarray(dtype=ti.f64, ndim=3),
+    def _advance(self, n_active: ti.i32, times: ti.types.ndarray(dtype=ti.f64, ndim=1), slots: ti.i32,
+                 per_worker: ti.i32, recording: ti.i32, frame: ti.types.ndarray(dtype=ti.f64, ndim=3),
                  grid: ti.types.ndarray(dtype=ti.f64, ndim=3), failed_at: ti.types.ndarray(dtype=ti.i32, ndim=2)):
-        """Every running instance steps on its own to each of ``times`` in turn (or until it
-        fails), with ``recording = 1`` recording each segment's end (Recorder.segment_row): a
-        launch per output time cost more than the steps between close ones (docs/performance.md)."""
-        # every CPU thread gets instances however small the batch (taichi_workarounds.instance_spread)
-        for j in range(n_active * spread):
-            if j % spread == 0:
-                i = j // spread
-                for k in range(times.shape[0]):
-                    self.advance_instance(i, times[k])
-                    if recording == 1:
-                        self.recorder.segment_row(i, times[k], k, frame, grid, failed_at)
+        """Every running instance steps on its own to each of ``times`` in turn (or until it fails),
+        ``recording = 1`` records each segment's end (Recorder.segment_row; docs/performance.md)."""
+        # workers take instances from a queue: a fixed share per thread left a core idle (worker_slots)
+        self.ws.next_instance[None] = 0
+        for j in range(slots):
+            if j % per_worker == 0:
+                i = ti.atomic_add(self.ws.next_instance[None], 1)
+                while i < n_active:
+                    for k in range(times.shape[0]):
+                        self.advance_instance(i, times[k])
+                        if recording == 1:
+                            self.recorder.segment_row(i, times[k], k, frame, grid, failed_at)
+                    i = ti.atomic_add(self.ws.next_instance[None], 1)
 
     @ti.func
     def advance_instance(self, i, t_target):
@@ -386,7 +388,7 @@ class GeneralizedAlpha:
 
     def advance(self, t_target: float) -> None:
         """Advance every running instance to ``t_target`` [s]."""
-        self._advance(self.n_active, np.array([float(t_target)]), instance_spread(self.n_active), 0,
+        self._advance(self.n_active, np.array([float(t_target)]), *worker_slots(self.n_active), 0,
                       *self._no_record)
 
     def advance_recording(self, times):
@@ -395,7 +397,7 @@ class GeneralizedAlpha:
         at the last), each segment's end as :meth:`record_segment` gives it."""
         times = np.ascontiguousarray(times, dtype=np.float64)
         frame, grid, failed_at = self.recorder.segment_arrays(self.n_active, len(times))
-        self._advance(self.n_active, times, instance_spread(self.n_active), 1, frame, grid, failed_at)
+        self._advance(self.n_active, times, *worker_slots(self.n_active), 1, frame, grid, failed_at)
         failed = self.recorder.refresh_failed(self.n_active, frame, failed_at)
         return frame, grid, failed
 

@@ -9,6 +9,7 @@ floating-point result (the golden tables hold bit for bit with and without them)
 | source excerpts not re-wrapped (`_plain_source_excerpts`) | here, at `backend.init` | the front end wraps a caret excerpt for every AST node it transforms: 18 % of a warm start | 1.7.4 only | `benchmarks/compile_time.py` (warm rows), docs/performance.md "The warm start" |
 | `ti.func` source lines cached (`_cached_function_sources`) | here, at `backend.init` | the front end re-reads a function's source at every inlined call: ~6 % of a warm start | 1.7.4 only | `benchmarks/compile_time.py` (warm rows) |
 | virtual loop indices per instance (`instance_spread`) | here; the instance loops of `integrator.py` and `system/recorder.py` | the CPU range-for gives each thread a block of ≥ 512 iterations: a small batch left threads idle | 1.7 CPU backend | `benchmarks/throughput.py` (small batches), docs/performance.md |
+| the stepping kernel's instances taken from a queue, one at a time, by one worker per thread (`worker_slots`) | here; `integrator._advance` | the CPU range-for splits a loop into one contiguous block per thread, fixed before the launch: a thread whose instances step less waited for the other at every launch's end (a 32-member stability grid used 66 % of its 2 cores) | 1.7 CPU backend | `benchmarks/load_balance.py`, docs/performance.md |
 | compile mode `fast` = `advanced_optimization=False` | `backend.init`, `backend.COMPILE_MODES` | the advanced IR passes are quadratic in the stepping kernel's size: 588 s → 117 s cold | 1.7.4 | `benchmarks/compile_time.py --modes fast,optimized` |
 | one kernel loads every parameter member, unrolled in groups of 16 | `model.Model._load_par` | `StructField.from_numpy` launches a template kernel per member (87), each through the front end on every start; Taichi warns on a static loop over 32 | 1.7.4 | `benchmarks/compile_time.py` (warm rows) |
 | runtime (not `ti.static`) loops over Gauss points and the 8 × 8 element blocks | `kernels/ancf.py`, `system/assembly.py` | unrolling multiplies the compile time of every kernel that assembles (×5 for the Gauss loop, > ×2 for the blocks) | 1.7.4 | `benchmarks/compile_time.py` |
@@ -19,7 +20,7 @@ floating-point result (the golden tables hold bit for bit with and without them)
 """
 from __future__ import annotations
 
-__all__ = ["patch_front_end", "instance_spread", "fork_options"]
+__all__ = ["patch_front_end", "instance_spread", "worker_slots", "fork_options"]
 
 
 def patch_front_end() -> None:
@@ -92,3 +93,17 @@ def instance_spread(n_active: int) -> int:
         return 1
     threads = max(1, int(impl.current_cfg().cpu_max_num_threads))
     return max(1, -(-512 * threads // max(int(n_active), 1)))
+
+
+def worker_slots(n_active: int) -> tuple[int, int]:
+    """(loop indices, indices per worker) for a kernel whose workers take instances from a
+    queue (``integrator._advance``): on the CPU one worker per thread — every thread's block
+    of the range-for (MakeCPUMultithreadedRangeFor: ``max(⌈n / threads⌉, 512)`` contiguous
+    iterations) holds exactly one index that is a multiple of 512; elsewhere one worker per
+    instance, which takes one instance (a GPU thread per instance, as a plain loop)."""
+    import taichi as ti
+    from taichi.lang import impl
+    if impl.current_cfg().arch not in (ti.x64, ti.arm64):
+        return max(int(n_active), 1), 1
+    threads = max(1, int(impl.current_cfg().cpu_max_num_threads))
+    return 512 * threads, 512

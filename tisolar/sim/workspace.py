@@ -22,6 +22,7 @@ class Workspace:
             element at the current equilibrium time.
         tri_a, tri_b, tri_c, tri_d, tri_x: (N, thermal_node_count) tridiagonal scratch of
             the column Newton iterations.
+        next_instance: the stepping kernel's queue, the next instance a worker takes.
     """
 
     def __init__(self, dims: Dims):
@@ -40,3 +41,4 @@ class Workspace:
         self.tri_c = ti.field(ti.f64, shape=(n, nt))
         self.tri_d = ti.field(ti.f64, shape=(n, nt))
         self.tri_x = ti.field(ti.f64, shape=(n, nt))
+        self.next_instance = ti.field(ti.i32, shape=())
