@@ -58,6 +58,12 @@ def test_summary_and_timeseries_columns():
     on_grid = np.round(np.concatenate([iv["t_start"], iv["t_end"]]) / 0.1, 9)
     assert np.array_equal(on_grid, np.round(on_grid))
     assert (iv["chunk"] == 0).all() and (iv["wall"] > 0).all() and iv["wall"].sum() <= res.wall_time
+    # and how busy the threads were: the process's CPU time over threads × wall (two instances
+    # keep at most two threads busy)
+    threads, busy = res.metadata["cpu_threads"], res.metadata["thread_utilisation"]
+    assert (iv["cpu"] >= 0).all() and threads >= 1
+    assert busy == pytest.approx(iv["cpu"].sum() / (threads * iv["wall"].sum()))
+    assert 0 < busy <= min(1.0, 2 / threads) + 0.05
 
 
 def test_drive_force_follows_eq_62():

@@ -173,6 +173,7 @@ def test_cli_runs_a_study_on_a_local_cluster(tmp_path):
     assert s["instance"].tolist() == [0, 1, 2] and (s["status"] == "finished").all()
     shards = pd.read_csv(out / "shards.csv")
     assert shards["instances"].tolist() == [2, 1] and shards["worker"].nunique() == 1
+    assert "thread_utilisation" in shards.columns
     assert "2 shards run on 1 process(es)" in run.stdout and "2/2 shards, 3/3 instances" in run.stderr
 
 

@@ -93,6 +93,14 @@ def current_arch() -> str | None:
     return _ARCH
 
 
+def cpu_threads() -> int | None:
+    """The threads Taichi's CPU backend steps a batch on (None before :func:`init` or off the CPU)."""
+    if _ARCH != "cpu":
+        return None
+    from taichi.lang import impl
+    return int(impl.current_cfg().cpu_max_num_threads)
+
+
 def current_compile() -> str | None:
     """The compile mode Taichi was started with (None before :func:`init`)."""
     return _COMPILE

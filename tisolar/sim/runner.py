@@ -160,7 +160,8 @@ def simulate(params: "InstanceParams | Sequence[InstanceParams] | pd.DataFrame",
     summary, ts, wear_profiles, intervals = (pd.concat(tables, ignore_index=True) if len(tables) > 1 else tables[0]
                                              for tables in zip(*parts))
     from .provenance import provenance
-    meta = dict(provenance(arch=arch), t_end=t_end, output_dt=output_dt, instance_count=n)
+    meta = dict(provenance(arch=arch), t_end=t_end, output_dt=output_dt, instance_count=n,
+                **_thread_use(intervals))
     return SimulationResult(summary=summary, timeseries=ts, wear_profiles=wear_profiles,
                             wall_time=wall, compile_time=compile_time, metadata=meta, interval_walls=intervals)
 
@@ -184,7 +185,8 @@ def _run_chunk(params, labels, t_end, output_dt, arch, progress, sleeve_wear, t0
     wear = eng.state.wear.to_numpy()[:len(params)]
     summary = _summary(eng, params, labels, rec, _table(rec, keep, OUTPUT_NAMES), t_end, available, wear)
     ts = _table(grid, keep, SERIES_NAMES)
-    intervals = pd.DataFrame(np.array(blocks, dtype=float).reshape(-1, 3), columns=["t_start", "t_end", "wall"])
+    intervals = pd.DataFrame(np.array(blocks, dtype=float).reshape(-1, 4),
+                             columns=["t_start", "t_end", "wall", "cpu"])
     return (summary, ts, _wear_profiles(eng, wear), intervals), compile_time, wall
 
 
@@ -227,7 +229,7 @@ the threads' waits at each launch's end cost nothing measurable however close th
 def _integrate(eng, times: np.ndarray, progress: bool, t0: float):
     """Initialise, advance through the output times in blocks and record: the frames
     (n, n_times, n_out), the grid rows, the compile time (set-up and first segment), the
-    wall time and the blocks after the first segment as (t_start, t_end, wall [s]) rows."""
+    wall time and the blocks after the first segment as (t_start, t_end, wall, cpu [s]) rows."""
     ig = eng.integrator
     n = eng.model.n_active
     ig.initialize()
@@ -245,19 +247,29 @@ def _integrate(eng, times: np.ndarray, progress: bool, t0: float):
     k, size = 2, 1
     while k < len(times):
         block = times[k:k + size]
-        tb = time.perf_counter()
+        tb, cb = time.perf_counter(), time.process_time()
         frame, row, failed = ig.advance_recording(block)
         frames.append(frame)
         grid.append(row)
         prog.update(block[-1], failed)
         took = time.perf_counter() - tb
-        blocks.append((times[k - 1], block[-1], took))
+        blocks.append((times[k - 1], block[-1], took, time.process_time() - cb))
         size = int(np.clip(size * BLOCK_WALL / max(took, 1e-9), 1, 2 * size))
         k += len(block)
     wall = time.perf_counter() - t1
     ig.finish()                 # running → finished; the failed ones stay as counted
     prog.update(times[-1], failed, force=True)
     return np.concatenate(frames, axis=1), np.concatenate(grid, axis=1), compile_time, wall, blocks
+
+
+def _thread_use(intervals: pd.DataFrame) -> dict:
+    """``cpu_threads`` and ``thread_utilisation``: the process's CPU seconds over threads × wall
+    seconds of the launches after the first output interval (1.0: every thread stepped all
+    the time; Taichi's idle threads sleep). None off the CPU or without such launches."""
+    from .backend import cpu_threads
+    threads, wall = cpu_threads(), float(intervals["wall"].sum()) if len(intervals) else 0.0
+    use = float(intervals["cpu"].sum()) / (threads * wall) if threads and wall > 0 else None
+    return dict(cpu_threads=threads, thread_utilisation=use)
 
 
 def _series_available(available: np.ndarray) -> np.ndarray:

@@ -31,6 +31,7 @@ class Shard:
     worker: str = "local"
     from_checkpoint: bool = False
     bands: pd.DataFrame | None = None     # tisolar.study.bands.shard_bands of the study's band channels
+    thread_utilisation: float | None = None  # SimulationResult.metadata's: CPU s / (threads × stepping wall s)
 
 
 def run_shard(study: EnsembleStudy, params: list[InstanceParams], index: int, first: int, arch: str,
@@ -78,7 +79,8 @@ def run_shard(study: EnsembleStudy, params: list[InstanceParams], index: int, fi
         every = max(1, int(round((study.timeseries_dt or study.output_dt) / study.output_dt)))
         bands = shard_bands(res.timeseries, study.bands, every, study.output_dt)
     return Shard(index, first, len(params), summ, long, wear, wall_s=time.perf_counter() - t0,
-                 sim_wall_s=res.wall_time, worker=worker, bands=bands)
+                 sim_wall_s=res.wall_time, worker=worker, bands=bands,
+                 thread_utilisation=res.metadata.get("thread_utilisation"))
 
 
 def _user_metrics(study: EnsembleStudy, summ: pd.DataFrame, ts: pd.DataFrame) -> pd.DataFrame:

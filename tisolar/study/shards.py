@@ -281,10 +281,12 @@ class ShardProgress:
 
 
 def shard_timing_table(shards: Sequence[Shard]) -> pd.DataFrame:
-    """Per-shard timing, to size shards: instances, where it ran, wall and integration time."""
+    """Per-shard timing, to size shards: instances, where it ran, wall and integration time, and
+    how busy the CPU threads were while it stepped (runner._thread_use)."""
     rows = [dict(shard=s.index, first_instance=s.first, instances=s.count, worker=s.worker,
                  from_checkpoint=s.from_checkpoint, wall_s=s.wall_s, sim_wall_s=s.sim_wall_s,
                  setup_s=max(s.wall_s - s.sim_wall_s, 0.0) if not s.from_checkpoint else 0.0,
+                 thread_utilisation=s.thread_utilisation if s.thread_utilisation is not None else float("nan"),
                  failed=int((s.summary["status"] == "failed").sum()))
             for s in sorted(shards, key=lambda s: s.index)]
     return pd.DataFrame(rows)
@@ -299,7 +301,8 @@ def shard_report(shards: pd.DataFrame) -> str:
     return (f"{len(ran)} shards run on {ran['worker'].nunique()} process(es): wall per shard "
             f"{ran['wall_s'].mean():.2f} s (min {ran['wall_s'].min():.2f}, max {ran['wall_s'].max():.2f}), "
             f"of which set-up/compile {ran['setup_s'].mean():.2f} s; "
-            f"{ran['wall_s'].sum() / ran['instances'].sum():.4f} s per instance")
+            f"{ran['wall_s'].sum() / ran['instances'].sum():.4f} s per instance"
+            + (f"; CPU threads {busy:.0%} busy while stepping" if (busy := ran["thread_utilisation"].mean()) > 0 else ""))
 
 
 def merge_shards(plan: StudyPlan, shards: Sequence[Shard], wall_time: float) -> EnsembleResult:
