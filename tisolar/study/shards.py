@@ -302,7 +302,8 @@ def shard_report(shards: pd.DataFrame) -> str:
             f"{ran['wall_s'].mean():.2f} s (min {ran['wall_s'].min():.2f}, max {ran['wall_s'].max():.2f}), "
             f"of which set-up/compile {ran['setup_s'].mean():.2f} s; "
             f"{ran['wall_s'].sum() / ran['instances'].sum():.4f} s per instance"
-            + (f"; CPU threads {busy:.0%} busy while stepping" if (busy := ran["thread_utilisation"].mean()) > 0 else ""))
+            + (f"; CPU threads {busy:.0%} busy while stepping"
+               if (busy := ran.get("thread_utilisation", pd.Series(dtype=float)).mean()) > 0 else ""))
 
 
 def merge_shards(plan: StudyPlan, shards: Sequence[Shard], wall_time: float) -> EnsembleResult:
