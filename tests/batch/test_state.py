@@ -159,6 +159,28 @@ def test_a_non_finite_state_in_a_run_is_its_own_reason():
     assert _reason(eng, 1) == (Status.RUNNING, FailReason.NONE) and eng.state.t.to_numpy()[1] == 0.2
 
 
+def test_consistent_accelerations_of_a_non_finite_state_fail_with_their_reason():
+    # the stepping kernel solves them (init = 1): an instance whose state is not finite stops
+    # there, its counters untouched; the others get the accelerations they had — a second solve
+    # on a state with accelerations once gave the correction to them (≈ 0) — and step on
+    eng = get_engine([preset("IJ-M"), preset("IJ-M")])
+    ig = eng.integrator
+    ig.initialize()
+    acc = eng.state.acc.to_numpy()[:2]
+    q = eng.state.q.to_numpy()
+    q[0, 10] = np.nan
+    eng.state.q.from_numpy(q)
+    ig.consistent_accelerations()
+    assert _reason(eng, 0) == (Status.FAILED, FailReason.NON_FINITE_STATE)
+    assert np.array_equal(eng.state.acc.to_numpy()[1], acc[1])
+    counts = [eng.state.jac_count.to_numpy()[:2], eng.state.newton_count.to_numpy()[:2],
+              eng.state.step_count.to_numpy()[:2]]
+    assert all((c == 0).all() for c in counts)
+    ig.advance(0.1)
+    assert _reason(eng, 1) == (Status.RUNNING, FailReason.NONE) and eng.state.t.to_numpy()[1] == pytest.approx(0.1)
+    assert eng.state.t.to_numpy()[0] == 0.0
+
+
 def test_series_on_the_grid_and_envelopes_that_lose_no_peak():
     from tisolar import simulate
     params = [preset("CJ-M"), preset("IJ-M", {"latch.stiffness": 2e5})]

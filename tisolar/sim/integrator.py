@@ -12,11 +12,11 @@ by h²β so the iteration matrix
     [ M (1−α_m)/(1−α_f) + hγ C + h²β (K + (Φ_qᵀλ)_q)   Φ_qᵀ ]
     [ Φ_q                                             0    ]
 
-is O(1) in both blocks (Bottasso, Bauchau & Cardona 2007). It is solved inside the
-instance's thread by its structure (the panel's block-tridiagonal part condensed onto the
-root block, kernels/linalg.py), or by dense LU with partial pivoting as the reference, and
-its factors are reused across iterations and steps while Newton contracts (newton_step). A step whose Newton loop fails is retried
-with h/2; below ``dt_min`` the instance is marked FAILED with a reason and the batch goes on.
+is O(1) in both blocks (Bottasso, Bauchau & Cardona 2007). It is solved inside the instance's thread
+by its structure (the panel's block-tridiagonal part condensed onto the root block, kernels/linalg.py),
+or by dense LU with partial pivoting as the reference, and its factors are reused across iterations
+and steps while Newton contracts (newton_step). A step whose Newton loop fails is retried with h/2;
+below ``dt_min`` the instance is marked FAILED with a reason and the batch goes on.
 """
 
 import numpy as np
@@ -96,29 +96,13 @@ class GeneralizedAlpha:
             self.energy.start(i, self.state.t[i])
             self.recorder.start(i, self.state.t[i])
 
-    @ti.kernel
-    def _consistent_accelerations(self, n_active: ti.i32):
-        """q̈ and λ that satisfy the equations of motion and Φ̈ = 0 at the current state."""
-        for i in range(n_active):
-            self.thermal.element_loads(i, self.state.t[i])
-            self.assembly.assemble(i, self.state.t[i], cm=1.0, cc=0.0, ck=0.0, s=1.0, load_factor=1.0, mode=MODE_INIT)
-            bad = self.linear.solve(i)
-            if bad != 0:
-                self.state.status[i] = Status.FAILED
-                self.state.reason[i] = FailReason.SINGULAR_MATRIX
-            else:
-                for j in range(self.nq):
-                    self.state.acc[i, j] = self.ws.rhs[i, j]
-                    self.state.agen[i, j] = self.ws.rhs[i, j]
-                for k in ti.static(range(3)):
-                    self.state.lam[i, k] = self.ws.rhs[i, self.nq + k]
-
     @ti.func
-    def newton_step(self, i, t0, h, thermal_ok):
+    def newton_step(self, i, t0, h, thermal_ok, init):
         """One generalized-α step from t0 to t0 + h; returns (ok, reason, Newton iterations).
 
         ``thermal_ok = 0``: the multirate thermal step this step needs did not converge
         (the step is rejected without Newton). Single-rate thermal advances here.
+        ``init = 1`` (h = 0): the q̈, λ of the current state that satisfy Φ̈ = 0 (one compiled copy).
         """
         p = self.model.par[i]
         am = p.alpha_m
@@ -130,43 +114,47 @@ class GeneralizedAlpha:
         reason = FailReason.NEWTON_DIVERGED
         it = 0
         th_ok = thermal_ok
-        if self.single_rate_fem(i):
+        if self.single_rate_fem(i) and init == 0:
             th_ok = self.thermal.advance(i, t0, h)
         self.thermal.element_loads(i, t1)
         for j in range(self.nq):
-            a_new = (self.state.acc[i, j] - am * self.state.agen[i, j]) / (1.0 - am)  # predictor q̈₊ = q̈
-            q_j, v_j, a_j = self.state.q[i, j], self.state.v[i, j], self.state.agen[i, j]
-            self.state.q[i, j] = q_j + (h * v_j + h * h * ((0.5 - be) * a_j + be * a_new))
-            self.state.v[i, j] = v_j + (h * ((1.0 - ga) * a_j + ga * a_new))
-            self.state.agen[i, j] = a_new
+            if init == 1:   # the residual holds M q̈ + Φ_qᵀλ: from 0 the solve gives q̈, λ themselves
+                self.state.acc[i, j] = 0.0
+                self.state.lam[i, ti.min(j, 2)] = 0.0
+            else:           # the predictor q̈₊ = q̈
+                a_new = (self.state.acc[i, j] - am * self.state.agen[i, j]) / (1.0 - am)
+                q_j, v_j, a_j = self.state.q[i, j], self.state.v[i, j], self.state.agen[i, j]
+                self.state.q[i, j] = q_j + (h * v_j + h * h * ((0.5 - be) * a_j + be * a_new))
+                self.state.v[i, j] = v_j + (h * ((1.0 - ga) * a_j + ga * a_new))
+                self.state.agen[i, j] = a_new
         s = h * h * be
         cm = (1.0 - am) / (1.0 - af)
+        cc, mode = h * ga, MODE_STEP
+        if init == 1:
+            s, cm, cc, mode = 1.0, 1.0, 0.0, MODE_INIT
         gq = ga / (be * h)
         bq = (1.0 - am) / (be * h * h * (1.0 - af))
         aq = 1.0 / (be * h * h)
-        # modified Newton: the factorised iteration matrix of an earlier iteration — or an
-        # earlier step of the same size (the last two sizes' are kept) — is reused while the
-        # corrections contract by at least a factor _REUSE_CONTRACTION per iteration; a fresh
-        # one is built for a third step size, at the first sign of slow contraction, or always with
-        # jacobian_reuse off or the dense solver. The converged state meets the same Newton
-        # tolerance; only the iterates and their count change.
+        # modified Newton: the factors of an earlier iteration or step of the same size (the last two
+        # sizes' are kept) are reused while the corrections contract by _REUSE_CONTRACTION per iteration;
+        # fresh ones for a third size, at the first slow contraction, or always without jacobian_reuse
+        # or with the dense solver. The converged state meets the same tolerance; only the iterates change.
         structured = self.linear.structured(i)
         can_reuse = p.integrator_jacobian_reuse == 1 and structured
         reuse = 0
-        # a step that snapped onto an output time differs from the one the factors were
-        # built for by round-off (≤ 1e-6 h): reuse them (it used to cost a factorisation
-        # at every output time)
-        if can_reuse:
+        # a step snapped onto an output time differs from the factors' by round-off (≤ 1e-6 h):
+        # reuse them (it used to cost a factorisation at every output time)
+        if can_reuse and init == 0:
             reuse = self.linear.take_factors_for(i, h, _SNAP)
         d_prev = 0.0
-        max_iter = p.integrator_newton_max_iter
+        max_iter = p.integrator_newton_max_iter if init == 0 else 1
         if th_ok == 0:
             reason = FailReason.THERMAL_NOT_CONVERGED     # retried with a shorter step
             max_iter = 0
         while it < max_iter and ok == 0:
             bad = 0
             # one call site with a runtime flag: Taichi inlines every call of assemble
-            self.assembly.assemble(i, t1, cm=cm, cc=h * ga, ck=s, s=s, load_factor=1.0, mode=MODE_STEP,
+            self.assembly.assemble(i, t1, cm=cm, cc=cc, ck=s * (1 - init), s=s, load_factor=1.0, mode=mode,
                                    with_matrix=1 - reuse)
             finite = self.linear.rhs_finite(i)
             if finite == 0:
@@ -175,7 +163,7 @@ class GeneralizedAlpha:
                 bad = self.linear.factor(i)
                 if bad == 0 and structured:
                     self.state.jac_h[i] = h
-                self.state.jac_count[i] = self.state.jac_count[i] + 1
+                self.state.jac_count[i] = self.state.jac_count[i] + (1 - init)
             if bad == 0 and structured:
                 self.linear.resolve(i)
             it += 1
@@ -185,6 +173,13 @@ class GeneralizedAlpha:
             elif bad != 0:
                 reason = FailReason.SINGULAR_MATRIX
                 it = max_iter
+            elif init == 1:
+                for j in range(self.nq):
+                    self.state.acc[i, j] = self.ws.rhs[i, j]
+                    self.state.agen[i, j] = self.ws.rhs[i, j]
+                for k in ti.static(range(3)):
+                    self.state.lam[i, k] = self.ws.rhs[i, self.nq + k]
+                ok = 1
             else:
                 dmax = 0.0
                 qmax = 1.0
@@ -261,10 +256,12 @@ class GeneralizedAlpha:
 
     @ti.kernel
     def _advance(self, n_active: ti.i32, times: ti.types.ndarray(dtype=ti.f64, ndim=1), slots: ti.i32,
-                 per_worker: ti.i32, recording: ti.i32, frame: ti.types.ndarray(dtype=ti.f64, ndim=3),
-                 grid: ti.types.ndarray(dtype=ti.f64, ndim=3), failed_at: ti.types.ndarray(dtype=ti.i32, ndim=2)):
-        """Every running instance steps on its own to each of ``times`` in turn (or until it fails),
-        ``recording = 1`` records each segment's end (Recorder.segment_row; docs/performance.md)."""
+                 per_worker: ti.i32, init: ti.i32, recording: ti.i32,
+                 frame: ti.types.ndarray(dtype=ti.f64, ndim=3), grid: ti.types.ndarray(dtype=ti.f64, ndim=3),
+                 failed_at: ti.types.ndarray(dtype=ti.i32, ndim=2)):
+        """Every running instance steps on its own to each of ``times`` in turn (or until it fails);
+        ``recording = 1`` records each segment's end (Recorder.segment_row); ``init = 1`` solves
+        for consistent accelerations instead (newton_step) and takes no step."""
         # workers take instances from a queue: a fixed share per thread left a core idle (worker_slots)
         self.ws.next_instance[None] = 0
         for j in range(slots):
@@ -272,14 +269,14 @@ class GeneralizedAlpha:
                 i = ti.atomic_add(self.ws.next_instance[None], 1)
                 while i < n_active:
                     for k in range(times.shape[0]):
-                        self.advance_instance(i, times[k])
+                        self.advance_instance(i, times[k], init)
                         if recording == 1:
                             self.recorder.segment_row(i, times[k], k, frame, grid, failed_at)
                     i = ti.atomic_add(self.ws.next_instance[None], 1)
 
     @ti.func
-    def advance_instance(self, i, t_target):
-        """Instance i's own step loop to t_target: Newton, error control, retries, metrics."""
+    def advance_instance(self, i, t_target, init):
+        """Instance i's own step loop to t_target: Newton, error control, retries, metrics (or init)."""
         p = self.model.par[i]
         # per-instance scalars live in registers during the segment: written every step
         # into fields, neighbouring instances on different cores would share cache lines
@@ -293,24 +290,28 @@ class GeneralizedAlpha:
         mets = ti.Vector.zero(ti.f64, self.model.dims.metric_count)
         for m in ti.static(range(self.model.dims.metric_count)):
             mets[m] = self.state.metric_max[i, m]
-        while status == Status.RUNNING and t < t_target:
-            # the step is never shortened to hit t_target (that would let the output
-            # schedule change the trajectory); a fixed step only snaps onto t_target when the
-            # remaining time is one step to within round-off. An adaptive step never does:
-            # on the step ladder its sums meet output times to round-off all the time, and
-            # the snapped step's round-off would make the rattling depend on the outputs
-            h = dt
+        while status == Status.RUNNING and (t < t_target or init == 1):
+            # the step is never shortened to hit t_target (the output schedule would change the
+            # trajectory); a fixed step only snaps onto t_target when the remaining time is one step
+            # to within round-off. An adaptive step never does: its ladder sums meet output times to
+            # round-off anyway, and the snapped step's round-off would make the rattling depend on them
+            h = dt * (1 - init)
             landing = 0
             if p.integrator_adaptive == 0 and ti.abs(t_target - t - h) <= _SNAP * h:
                 h = t_target - t
                 landing = 1
             thermal_ok = 1
-            if p.thermal_load == ThermalMode.FEM and p.thermal_step > 0.0:
+            if p.thermal_load == ThermalMode.FEM and p.thermal_step > 0.0 and init == 0:
                 # multirate: the columns run ahead on their own step, from accepted states only,
                 # so a rejected mechanical step never has to undo them
                 thermal_ok = self.thermal.catch_up(i, t + h)
             self.save_step_start(i)
-            ok, reason, it = self.newton_step(i, t, h, thermal_ok)
+            ok, reason, it = self.newton_step(i, t, h, thermal_ok, init)
+            if init == 1:
+                if ok == 0:
+                    status = Status.FAILED
+                    self.state.reason[i] = reason
+                break
             iters += it
             grow = 2.0
             if ok == 1 and p.integrator_adaptive == 1:
@@ -377,18 +378,17 @@ class GeneralizedAlpha:
     def initialize(self) -> None:
         """Reference configuration and consistent initial accelerations for the loaded batch."""
         self._initialize(self.n_active)
-        self._consistent_accelerations(self.n_active)
-        self._start_outputs(self.n_active)
+        self.consistent_accelerations()
 
     def consistent_accelerations(self) -> None:
         """Recompute q̈, λ at the current state (after loading new parameters onto a state)
-        and restart the output history there."""
-        self._consistent_accelerations(self.n_active)
+        and restart the output history there: the stepping kernel's solve (init = 1)."""
+        self._advance(self.n_active, np.zeros(1), *worker_slots(self.n_active), 1, 0, *self._no_record)
         self._start_outputs(self.n_active)
 
     def advance(self, t_target: float) -> None:
         """Advance every running instance to ``t_target`` [s]."""
-        self._advance(self.n_active, np.array([float(t_target)]), *worker_slots(self.n_active), 0,
+        self._advance(self.n_active, np.array([float(t_target)]), *worker_slots(self.n_active), 0, 0,
                       *self._no_record)
 
     def advance_recording(self, times):
@@ -397,7 +397,7 @@ class GeneralizedAlpha:
         at the last), each segment's end as :meth:`record_segment` gives it."""
         times = np.ascontiguousarray(times, dtype=np.float64)
         frame, grid, failed_at = self.recorder.segment_arrays(self.n_active, len(times))
-        self._advance(self.n_active, times, *worker_slots(self.n_active), 1, frame, grid, failed_at)
+        self._advance(self.n_active, times, *worker_slots(self.n_active), 0, 1, frame, grid, failed_at)
         failed = self.recorder.refresh_failed(self.n_active, frame, failed_at)
         return frame, grid, failed
 
