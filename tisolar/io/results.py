@@ -32,9 +32,10 @@ class SimulationResult:
             after the first output interval (whose time is in ``compile_time``) and per chunk
             of the batch — ``chunk, t_start, t_end`` [s], ``wall`` [s], the batch's wall
             time to step from t_start to t_end, and ``cpu`` [s], the process's CPU time in it
-            (all threads; ``metadata["thread_utilisation"]`` is Σcpu / (threads × Σwall)). A launch steps through as many output
-            intervals as take about ``runner.BLOCK_WALL`` (0.25 s), one where an interval
-            takes longer; rattling bursts and impacts show as a high wall per simulated second.
+            (all threads; ``metadata["thread_utilisation"]`` is Σcpu / (threads × Σwall)). A
+            launch steps through as many output intervals as take about ``runner.BLOCK_WALL``
+            (0.25 s), one where an interval takes longer; rattling bursts and impacts show as a
+            high wall per simulated second.
     """
     summary: pd.DataFrame
     timeseries: pd.DataFrame
