@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import os
 
-from .taichi_workarounds import fork_options, patch_front_end
+from .taichi_workarounds import cpu_thread_count, fork_options, patch_front_end
 
 __all__ = ["init", "current_arch", "current_compile", "compile_mode", "ARCHES", "COMPILE_MODES",
            "AUTO_OPTIMIZED_WORK"]
@@ -95,10 +95,7 @@ def current_arch() -> str | None:
 
 def cpu_threads() -> int | None:
     """The threads Taichi's CPU backend steps a batch on (None before :func:`init` or off the CPU)."""
-    if _ARCH != "cpu":
-        return None
-    from taichi.lang import impl
-    return int(impl.current_cfg().cpu_max_num_threads)
+    return cpu_thread_count() if _ARCH == "cpu" else None
 
 
 def current_compile() -> str | None:

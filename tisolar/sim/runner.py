@@ -267,7 +267,7 @@ def _thread_use(intervals: pd.DataFrame) -> dict:
     seconds of the launches after the first output interval (1.0: every thread stepped all
     the time; Taichi's idle threads sleep). None off the CPU or without such launches."""
     from .backend import cpu_threads
-    threads, wall = cpu_threads(), float(intervals["wall"].sum()) if len(intervals) else 0.0
+    threads, wall = cpu_threads(), float(intervals["wall"].sum())
     use = float(intervals["cpu"].sum()) / (threads * wall) if threads and wall > 0 else None
     return dict(cpu_threads=threads, thread_utilisation=use)
 

@@ -20,7 +20,7 @@ floating-point result (the golden tables hold bit for bit with and without them)
 """
 from __future__ import annotations
 
-__all__ = ["patch_front_end", "instance_spread", "worker_slots", "fork_options"]
+__all__ = ["patch_front_end", "instance_spread", "worker_slots", "cpu_thread_count", "fork_options"]
 
 
 def patch_front_end() -> None:
@@ -87,11 +87,9 @@ def instance_spread(n_active: int) -> int:
     least that gives every thread a block: a fixed 512 made a launch with nothing to do cost
     0.2 ms, a tenth of a segment of the ideal-joint spacecraft at h = 8 ms
     (docs/performance.md). 1 off the CPU."""
-    import taichi as ti
-    from taichi.lang import impl
-    if impl.current_cfg().arch not in (ti.x64, ti.arm64):
+    threads = cpu_thread_count()
+    if threads is None:
         return 1
-    threads = max(1, int(impl.current_cfg().cpu_max_num_threads))
     return max(1, -(-512 * threads // max(int(n_active), 1)))
 
 
@@ -101,9 +99,16 @@ def worker_slots(n_active: int) -> tuple[int, int]:
     of the range-for (MakeCPUMultithreadedRangeFor: ``max(⌈n / threads⌉, 512)`` contiguous
     iterations) holds exactly one index that is a multiple of 512; elsewhere one worker per
     instance, which takes one instance (a GPU thread per instance, as a plain loop)."""
+    threads = cpu_thread_count()
+    if threads is None:
+        return max(int(n_active), 1), 1
+    return 512 * threads, 512
+
+
+def cpu_thread_count() -> int | None:
+    """The threads of Taichi's CPU backend as initialised (``cpu_max_num_threads``), None off the CPU."""
     import taichi as ti
     from taichi.lang import impl
     if impl.current_cfg().arch not in (ti.x64, ti.arm64):
-        return max(int(n_active), 1), 1
-    threads = max(1, int(impl.current_cfg().cpu_max_num_threads))
-    return 512 * threads, 512
+        return None
+    return max(1, int(impl.current_cfg().cpu_max_num_threads))
